@@ -1,0 +1,34 @@
+# The two commands users need: `make run` (flagship example) and `make test`.
+SHELL := /bin/bash
+JOBS ?= $(shell nproc)
+
+.PHONY: setup run test bench validate build-release build-ci format clean
+
+setup:
+	@bash scripts/setup
+
+build-release: setup
+	@cmake --preset release >/dev/null
+	@cmake --build --preset release -j $(JOBS)
+
+build-ci: setup
+	@cmake --preset ci >/dev/null
+	@cmake --build --preset ci -j $(JOBS)
+
+run: build-release
+	@bash scripts/flagship build/release
+
+test: build-ci
+	@ctest --preset ci
+
+bench: build-release
+	@bash scripts/bench build/release
+
+validate: build-release
+	@bash scripts/validate build/release
+
+format:
+	@clang-format -i $$(git ls-files '*.cpp' '*.hpp')
+
+clean:
+	rm -rf build

@@ -1,0 +1,1 @@
+# Benchmarks are added per module (Google Benchmark); `make bench` runs them all.

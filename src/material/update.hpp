@@ -1,0 +1,48 @@
+#pragma once
+// What every material update returns, whatever the model (see STYLE.md, MFront shape):
+// a status the caller must look at, counters, and an optional tangent.
+
+#include <cstdint>
+
+#include "core/sym3.hpp"
+
+namespace liquefy::material {
+
+enum class Status : std::uint8_t {
+  ok,          ///< converged within tolerance
+  unreliable,  ///< result usable but a cap was hit (sub-step cap, low-stress cut-off active)
+  failed,      ///< no acceptable result; the returned state is the start state
+};
+
+enum class TangentKind : std::uint8_t { none, elastic, elastoplastic };
+
+/// Integration controls shared by all models (spec 01, "Integration algorithm").
+struct IntegrationOptions {
+  double substep_tolerance = 1e-3;  ///< ε_s: |Δσ_trial| ≤ ε_s p per sub-increment (inf disables)
+  double yield_tolerance = 1e-9;    ///< ε_f: |f|/p accepted by the cutting-plane return
+  double low_stress_ratio = 1e-4;   ///< ε_m: p_min = ε_m p_at
+  int max_substeps = 65536;         ///< cap on pressure-dependent sub-stepping
+  int max_iterations = 50;          ///< cutting-plane iterations before halving
+  TangentKind tangent = TangentKind::none;
+};
+
+struct UpdateInfo {
+  Status status = Status::ok;
+  int substeps = 1;
+  int iterations = 0;
+  double yield_ratio = 0.0;  ///< final |f|/p (0 for models without a yield surface)
+  bool substep_cap_hit = false;
+  bool low_stress_cutoff = false;
+  bool plastic = false;
+};
+
+template <class State>
+struct UpdateResult {
+  State state;
+  UpdateInfo info;
+  /// Valid when a tangent was requested: maps Voigt engineering strain increments to Voigt
+  /// stress increments (order xx, yy, zz, xy, yz, xz), compression positive.
+  Mat6 tangent = Mat6::Zero();
+};
+
+}  // namespace liquefy::material
