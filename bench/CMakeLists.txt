@@ -1,1 +1,6 @@
-# Benchmarks are added per module (Google Benchmark); `make bench` runs them all.
+# Benchmarks per module (Google Benchmark executables named bench_<module>); `make bench` runs them.
+foreach(module core material lab dem continuum)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

@@ -1,3 +1,7 @@
-add_subdirectory(core)
-add_subdirectory(material)
+# Modules in dependency order; a module folder joins the build when it has a CMakeLists.txt.
+foreach(module core io material lab dem continuum)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
 add_subdirectory(app)

@@ -1,2 +1,5 @@
-add_subdirectory(core)
-add_subdirectory(material)
+foreach(module core io material lab dem continuum app)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

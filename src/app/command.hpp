@@ -1,0 +1,59 @@
+#pragma once
+// Subcommands register themselves from their own cmd_<name>.cpp (compiled straight into the
+// executable, so static registrars are never dropped by the linker). main.cpp only builds the
+// CLI from the registry; adding a command touches no shared file.
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "io/case_file.hpp"
+#include "io/run_manifest.hpp"
+
+namespace liquefy::app {
+
+/// What a case command's handler gets. The runner has already created `out_dir`, written
+/// run.json (status running) and a copy of the resolved case; it writes the final run.json
+/// after the handler returns or throws. A handler polls cancel::requested() between steps
+/// and, when set, finalizes what it has written and returns: the runner records
+/// "interrupted" and exits with 130.
+struct RunContext {
+  io::CaseFile& case_file;
+  std::filesystem::path out_dir;
+  bool quiet = false;
+  io::RunManifest& manifest;  ///< the handler may set result_type and extra_json
+};
+
+/// `liquefy <name> CASE.toml [--set key=value]... [--out DIR] [--quiet]`
+struct CaseCommand {
+  std::string name;
+  std::string description;
+  std::string result_type;  ///< default RunManifest::result_type (plots pick figures by it)
+  std::function<void(RunContext&)> run;
+};
+
+/// A command with its own options (presets, plot, verify...). `setup` adds options and a
+/// callback to the given subcommand; the callback returns the process exit code through
+/// `exit_code`.
+struct FreeCommand {
+  std::string name;
+  std::string description;
+  std::function<void(CLI::App& sub, int& exit_code)> setup;
+};
+
+void register_case_command(CaseCommand command);
+void register_free_command(FreeCommand command);
+const std::vector<CaseCommand>& case_commands();
+const std::vector<FreeCommand>& free_commands();
+
+/// Use at namespace scope in cmd_<name>.cpp:
+///   static const liquefy::app::Registrar registrar{liquefy::app::CaseCommand{...}};
+struct Registrar {
+  explicit Registrar(CaseCommand command) { register_case_command(std::move(command)); }
+  explicit Registrar(FreeCommand command) { register_free_command(std::move(command)); }
+};
+
+}  // namespace liquefy::app
