@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -25,9 +26,21 @@ struct RunContext {
   std::filesystem::path out_dir;
   bool quiet = false;
   io::RunManifest& manifest;  ///< the handler may set result_type and extra_json
+  /// Scalar results by dotted name ("stage.0.cycles_to_gamma_sa_3pct", "final.l", ...) that
+  /// the case's [[check]] entries refer to. A quantity that was not reached is simply absent
+  /// (a check on it then fails with "not reached"), never a made-up number.
+  std::map<std::string, double> quantities;
 };
 
 /// `liquefy <name> CASE.toml [--set key=value]... [--out DIR] [--quiet]`
+///
+/// The runner owns the case keys common to every command, reading them before the handler so
+/// the handler's own `root.finish()` accepts them:
+///   [reduced] set = ["stage.0.max_cycles=2", ...]   overrides applied by `liquefy verify --reduced`
+///                                                  (how CI runs an example at reduced size)
+///   [[check]] ...                                   evaluated after the handler from `quantities`
+///                                                  and result CSVs; written to checks.json;
+///                                                  any failure makes the exit code 3.
 struct CaseCommand {
   std::string name;
   std::string description;
