@@ -35,7 +35,9 @@ function(liquefy_test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  # Suites or tests named Long* are long validations: `make validate` runs them, ctest doesn't.
   gtest_discover_tests(test_${T_NAME}
+    TEST_FILTER "-Long*:*.Long*"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_NAME};${T_LABELS}"
     ENVIRONMENT "LIQUEFY_SOURCE_DIR=${PROJECT_SOURCE_DIR};LIQUEFY_BINARY_DIR=${PROJECT_BINARY_DIR}"
