@@ -1,0 +1,1 @@
+liquefy_test(NAME dem SOURCES test_contact_law.cpp DEPS liquefy::dem)
