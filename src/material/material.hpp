@@ -5,10 +5,13 @@
 // To add a model: give it Params/State types and a free `update(params, state, dε, options)`
 // returning UpdateResult<State>, add both to the variants below and a StateOf specialization.
 
+#include <optional>
+#include <span>
 #include <string_view>
 #include <variant>
 
 #include "material/linear_elastic.hpp"
+#include "material/sanisand.hpp"
 #include "material/update.hpp"
 
 namespace liquefy::material {
@@ -20,8 +23,13 @@ struct StateOf<LinearElasticParams> {
   using type = LinearElasticState;
 };
 
-using MaterialModel = std::variant<LinearElasticParams>;
-using MaterialState = std::variant<LinearElasticState>;
+template <>
+struct StateOf<SanisandParams> {
+  using type = SanisandState;
+};
+
+using MaterialModel = std::variant<LinearElasticParams, SanisandParams>;
+using MaterialState = std::variant<LinearElasticState, SanisandState>;
 
 struct MaterialUpdate {
   MaterialState state;
@@ -44,5 +52,29 @@ MaterialState initial_state(const MaterialModel& model, const Sym3& stress, doub
 
 /// Short model name for logs and outputs ("linear_elastic", "sanisand", ...).
 std::string_view model_name(const MaterialModel& model);
+
+/// One state variable a model publishes (CSV column name = `name`).
+struct StateVariableInfo {
+  std::string_view name;    ///< e.g. "l", "psi", "alpha_xx"
+  std::string_view symbol;  ///< spec symbol
+  std::string_view unit;    ///< "Pa", "-"
+  std::string_view meaning;
+};
+/// The state variables `state_variable` can report for `model`, in CSV column order.
+std::span<const StateVariableInfo> state_variables(const MaterialModel& model);
+/// Value of a named state variable; nullopt when the model has no such variable. Names that
+/// need the model's constants (e.g. "psi") need the model overload.
+std::optional<double> state_variable(const MaterialModel& model, const MaterialState& state,
+                                     std::string_view name);
+std::optional<double> state_variable(const MaterialState& state, std::string_view name);
+
+/// f / p of a state against its model's yield surface (≤ 0 inside); nullopt for models
+/// without one (linear elastic).
+std::optional<double> yield_function_ratio(const MaterialModel& model, const MaterialState& state);
+
+/// Returns a state with f ≈ 0 (Sloan et al. 2001) after a solver averaged several states;
+/// states already inside the surface and models without one come back unchanged.
+MaterialUpdate drift_correct(const MaterialModel& model, const MaterialState& state,
+                             const IntegrationOptions& options);
 
 }  // namespace liquefy::material

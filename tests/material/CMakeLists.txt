@@ -1,1 +1,3 @@
-liquefy_test(NAME material SOURCES test_linear_elastic.cpp DEPS liquefy::material)
+liquefy_test(NAME material
+  SOURCES test_linear_elastic.cpp test_sanisand.cpp
+  DEPS liquefy::material)

@@ -1,0 +1,342 @@
+#include "material/sanisand.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "material/integrator.hpp"
+#include "material/linear_elastic.hpp"
+
+namespace liquefy::material {
+namespace {
+const double kSqrt2over3 = std::sqrt(2.0 / 3.0);
+const double kSqrt6 = std::sqrt(6.0);
+/// Floor of (α − α_in) : n so h = b0 / (α − α_in) : n stays finite right after a reversal
+/// (spec: "guard the denominator"); the response there is nearly elastic, as DM04 intends.
+constexpr double kReversalDistanceFloor = 1e-10;
+
+double macaulay(double value) { return value > 0.0 ? value : 0.0; }
+
+/// A unit deviatoric direction when r − α vanishes (only reachable exactly on the cone's
+/// axis, where f < 0 and the direction is not used by the return).
+Sym3 axial_direction() {
+  return tensor::from_components(-1.0, -1.0, 2.0, 0.0, 0.0, 0.0) / std::sqrt(6.0);
+}
+
+/// l after a plastic multiplier step Δλ of dl = k (1 − l)^n_l dλ, integrated exactly so
+/// that l cannot pass 1 whatever the step size.
+double grow_liquefaction_factor(double l, double rate, double n_l, double d_lambda) {
+  const double kd = rate * d_lambda;
+  if (kd <= 0.0) return l;
+  const double one_minus = 1.0 - l;
+  if (one_minus <= 0.0) return 1.0;
+  if (n_l == 1.0) return 1.0 - one_minus * std::exp(-kd);
+  if (n_l == 0.0) return std::min(1.0, l + kd);
+  // (1 − l)^(1 − n) changes linearly in λ: (1 − l1)^(1−n) = (1 − l0)^(1−n) + (n − 1) k Δλ.
+  const double base = std::pow(one_minus, 1.0 - n_l) + (n_l - 1.0) * kd;
+  if (base <= 0.0) return 1.0;  // n_l < 1: the exact solution reaches 1 within the step
+  return std::clamp(1.0 - std::pow(base, 1.0 / (1.0 - n_l)), 0.0, 1.0);
+}
+}  // namespace
+
+double shear_modulus_coefficient(const SanisandParams& params, double void_ratio) {
+  const double lever = 2.97 - void_ratio;
+  return params.G0 * std::sqrt(params.p_at) * lever * lever / (1.0 + void_ratio);
+}
+
+double bulk_to_shear_ratio(const SanisandParams& params) {
+  return 2.0 * (1.0 + params.nu) / (3.0 * (1.0 - 2.0 * params.nu));
+}
+
+double critical_void_ratio(const SanisandParams& params, double p) {
+  return params.e_c0 - params.lambda_c * std::pow(p / params.p_at, params.xi);
+}
+
+double state_parameter(const SanisandParams& params, double void_ratio, double p) {
+  return void_ratio - critical_void_ratio(params, p);
+}
+
+double lode_interpolation(double c, double cos3theta) {
+  return 2.0 * c / ((1.0 + c) - (1.0 - c) * cos3theta);
+}
+
+double sf_factor(const SanisandParams& params, double p, double l) {
+  if (!params.sf) return 1.0;
+  const double p_r = p / params.p_th;
+  const double base = 1.0 - macaulay(1.0 - p_r);
+  return std::pow(base, params.x * l) + params.f_l;
+}
+
+double cyclic_pressure_factor(const SanisandParams& params, double p_in) {
+  if (params.a == 0.0) return 1.0;
+  return std::pow(p_in / params.p_inr, params.a);
+}
+
+double yield_function(const SanisandParams& params, const Sym3& stress, const Sym3& alpha) {
+  const double p = tensor::mean(stress);
+  const Sym3 s = tensor::deviator(stress);
+  return tensor::norm(s - p * alpha) - kSqrt2over3 * params.m * p;
+}
+
+SanisandPoint evaluate(const SanisandParams& params, const SanisandState& state) {
+  SanisandPoint pt;
+  pt.p = tensor::mean(state.stress);
+  const double sqrt_p = std::sqrt(pt.p);
+  pt.G = shear_modulus_coefficient(params, state.void_ratio) * sqrt_p;
+  pt.K = bulk_to_shear_ratio(params) * pt.G;
+
+  const Sym3 r = tensor::deviator(state.stress) / pt.p;
+  const Sym3 distance = r - state.alpha;
+  const double distance_norm = tensor::norm(distance);
+  pt.n = distance_norm > 0.0 ? Sym3(distance / distance_norm) : axial_direction();
+  const Sym3 n2 = pt.n * pt.n;
+  pt.tr_n3 = tensor::contract(n2, pt.n);
+  pt.cos3theta = std::clamp(kSqrt6 * pt.tr_n3, -1.0, 1.0);
+  pt.g = lode_interpolation(params.c, pt.cos3theta);
+  pt.psi = state_parameter(params, state.void_ratio, pt.p);
+
+  // α_θ^b, α_θ^d: images on the bounding and dilatancy surfaces along n.
+  const double gM = pt.g * params.M;
+  pt.alpha_b = kSqrt2over3 * (gM * std::exp(-params.n_b * pt.psi) - params.m) * pt.n;
+  pt.alpha_d = kSqrt2over3 * (gM * std::exp(params.n_d * pt.psi) - params.m) * pt.n;
+
+  // R' = B n − C (n² − I/3), B = 1 + (3/2)((1−c)/c) g cos3θ, C = 3 sqrt(3/2) ((1−c)/c) g.
+  const double lode_weight = (1.0 - params.c) / params.c * pt.g;
+  pt.B = 1.0 + 1.5 * lode_weight * pt.cos3theta;
+  pt.C = 3.0 * std::sqrt(1.5) * lode_weight;
+  pt.R_dev = pt.B * pt.n - pt.C * (n2 - Sym3::Identity() / 3.0);
+
+  // Sf: h0 = h0' φ, A0 = A0' φ.
+  pt.sf_factor = sf_factor(params, pt.p, state.liquefaction_factor);
+
+  // D = A_d (α_θ^d − α) : n,  A_d = A0 (1 + <z : n>).
+  pt.A_d = params.A0 * pt.sf_factor * (1.0 + macaulay(tensor::contract(state.fabric, pt.n)));
+  pt.D = pt.A_d * tensor::contract(pt.alpha_d - state.alpha, pt.n);
+
+  // h = b0 / ((α − α_in) : n),  b0 = G0 h0 (1 − c_h e) (p / p_at)^(−1/2).
+  const double b0 = params.G0 * params.h0 * pt.sf_factor *
+                    (1.0 - params.c_h * state.void_ratio) * std::sqrt(params.p_at) / sqrt_p;
+  const double reversal_distance =
+      std::max(tensor::contract(state.alpha - state.alpha_in, pt.n), kReversalDistanceFloor);
+  pt.h = b0 / reversal_distance;
+  // K_p = (2/3) p h (α_θ^b − α) : n
+  pt.K_p = 2.0 / 3.0 * pt.p * pt.h * tensor::contract(pt.alpha_b - state.alpha, pt.n);
+
+  // ∂f/∂σ = n − (1/3)(α : n + sqrt(2/3) m) I;  C^e : R = 2G R' + K D I.
+  pt.n_alpha_coef = tensor::contract(state.alpha, pt.n) + kSqrt2over3 * params.m;
+  pt.df_dsigma = pt.n - pt.n_alpha_coef / 3.0 * Sym3::Identity();
+  pt.Ce_R = 2.0 * pt.G * pt.R_dev + pt.K * pt.D * Sym3::Identity();
+  pt.df_Ce_R = 2.0 * pt.G * (pt.B - pt.C * pt.tr_n3) - pt.K * pt.D * pt.n_alpha_coef;
+  return pt;
+}
+
+double loading_index_for_stress(const SanisandPoint& point, const Sym3& stress_increment) {
+  return tensor::contract(point.df_dsigma, stress_increment) / point.K_p;
+}
+
+// --- integration traits --------------------------------------------------------------------
+
+double SanisandTraits::trial_stress_norm(const Params& params, const State& state,
+                                         const Sym3& d_strain) {
+  const double G = shear_modulus_coefficient(params, state.void_ratio) *
+                   std::sqrt(tensor::mean(state.stress));
+  const double K = bulk_to_shear_ratio(params) * G;
+  const double volumetric = d_strain.trace();
+  const double deviatoric = tensor::norm(tensor::deviator(d_strain));
+  const double dp = K * volumetric;
+  return std::sqrt(4.0 * G * G * deviatoric * deviatoric + 3.0 * dp * dp);
+}
+
+bool SanisandTraits::elastic_predictor(const Params& params, State& state, const Sym3& d_strain,
+                                       double p_min, bool& cut_off) {
+  const double p0 = tensor::mean(state.stress);
+  const double sqrt_p0 = std::sqrt(p0);
+  const double g_coef = shear_modulus_coefficient(params, state.void_ratio);
+  const double k_coef = bulk_to_shear_ratio(params) * g_coef;
+  const double volumetric = d_strain.trace();
+  // sqrt(p_{n+1}) = sqrt(p_n) + (K_0 / 2) Δεv: exact for K ∝ sqrt(p) at fixed e.
+  const double sqrt_p_exact = sqrt_p0 + 0.5 * k_coef * volumetric;
+  double sqrt_p1 = sqrt_p_exact;
+  if (sqrt_p_exact * std::abs(sqrt_p_exact) < p_min) {
+    // The elastic path would leave p ≥ p_min (or cross zero): spec low-stress treatment.
+    sqrt_p1 = std::sqrt(p_min);
+    cut_off = true;
+  }
+  // ds = 2G de with G ∝ sqrt(p) varying linearly along the step: the mean of sqrt(p).
+  const double mean_sqrt_p = 0.5 * (sqrt_p0 + std::max(sqrt_p_exact, 0.0));
+  const Sym3 s1 =
+      tensor::deviator(state.stress) + 2.0 * g_coef * mean_sqrt_p * tensor::deviator(d_strain);
+  const double p1 = sqrt_p1 * sqrt_p1;
+  state.stress = s1 + p1 * Sym3::Identity();
+  state.void_ratio = (1.0 + state.void_ratio) * std::exp(-volumetric) - 1.0;
+  if (params.sf && params.c_r > 0.0) {
+    // dl = −c_r l |dεv| integrated exactly: l decays, never below 0.
+    state.liquefaction_factor *= std::exp(-params.c_r * std::abs(volumetric));
+  }
+  return state.void_ratio > 0.0 && std::isfinite(p1) && s1.allFinite();
+}
+
+void SanisandTraits::begin_plastic(const Params& params, const State& start, State& trial) {
+  const double p = tensor::mean(trial.stress);
+  const Sym3 distance = tensor::deviator(trial.stress) / p - start.alpha;
+  const double distance_norm = tensor::norm(distance);
+  if (!(distance_norm > 0.0)) return;
+  const Sym3 n = distance / distance_norm;
+  if (tensor::contract(start.alpha - start.alpha_in, n) > 0.0) return;  // same loading process
+
+  // Load reversal: α_in := f_α α_in* + (1 − f_α) α,  f_α = <1 − (e_eq^p / ē_eq^p)^n̄>.
+  Sym3 alpha_in = start.alpha;
+  if (params.overshooting) {
+    const double f_alpha = macaulay(
+        1.0 - std::pow(start.eq_plastic_strain / params.eq_plastic_strain_ref, params.n_bar));
+    const Sym3 weighted = f_alpha * start.alpha_in_previous + (1.0 - f_alpha) * start.alpha;
+    if (tensor::contract(start.alpha - weighted, n) > 0.0) alpha_in = weighted;
+  }
+  trial.alpha_in_previous = start.alpha_in;
+  trial.alpha_in = alpha_in;
+  trial.p_in = tensor::mean(start.stress);
+  trial.eq_plastic_strain = 0.0;
+}
+
+bool SanisandTraits::plastic_correction(const Params& params, State& state, double f,
+                                        double p_min, bool& cut_off) {
+  const SanisandPoint pt = evaluate(params, state);
+  // ΔL = f / (∂f/∂σ : C^e : R + K_p)
+  const double denominator = pt.df_Ce_R + pt.K_p;
+  if (!(denominator > 0.0) || !std::isfinite(denominator)) return false;
+  const double d_lambda = f / denominator;
+
+  state.stress -= d_lambda * pt.Ce_R;
+  // dα = ΔL (2/3) h (α_θ^b − α)
+  state.alpha += d_lambda * (2.0 / 3.0 * pt.h) * (pt.alpha_b - state.alpha);
+  // dz = −c_z <−dε_v^p> (z_max n + z), integrated exactly for frozen n (|z| ≤ z_max).
+  const double plastic_volumetric = d_lambda * pt.D;
+  if (plastic_volumetric < 0.0) {
+    const Sym3 target = -params.z_max * pt.n;
+    state.fabric = target + (state.fabric - target) * std::exp(params.c_z * plastic_volumetric);
+  }
+  // e_eq^p += sqrt(2/3 de^p : de^p),  de^p = ΔL R'
+  state.eq_plastic_strain += std::abs(d_lambda) * kSqrt2over3 * tensor::norm(pt.R_dev);
+  if (params.sf && d_lambda > 0.0) {
+    // dl = <L> p_cyc c_l <1 − p_r> (1 − l)^n_l
+    const double rate = cyclic_pressure_factor(params, state.p_in) * params.c_l *
+                        macaulay(1.0 - pt.p / params.p_th);
+    state.liquefaction_factor =
+        grow_liquefaction_factor(state.liquefaction_factor, rate, params.n_l, d_lambda);
+  }
+
+  const double p = tensor::mean(state.stress);
+  if (!(p > 0.0) || !state.stress.allFinite()) return false;
+  if (p < p_min) {
+    state.stress *= p_min / p;  // spec low-stress treatment: p := p_min keeping r
+    cut_off = true;
+  }
+  return true;
+}
+
+Mat6 SanisandTraits::elastic_tangent(const Params& params, const State& state) {
+  const double G = shear_modulus_coefficient(params, state.void_ratio) *
+                   std::sqrt(tensor::mean(state.stress));
+  return elastic_stiffness(bulk_to_shear_ratio(params) * G, G);
+}
+
+Mat6 SanisandTraits::elastoplastic_tangent(const Params& params, const State& state) {
+  const SanisandPoint pt = evaluate(params, state);
+  const Mat6 elastic = elastic_stiffness(pt.K, pt.G);
+  const double denominator = pt.K_p + pt.df_Ce_R;
+  if (!(denominator > 0.0) || !std::isfinite(denominator)) return elastic;
+  // C^ep = C^e − (C^e:R) ⊗ (∂f/∂σ : C^e) / (K_p + ∂f/∂σ : C^e : R)
+  const Voigt6 ce_r = tensor::to_voigt_stress(pt.Ce_R);
+  const Sym3 ce_df = 2.0 * pt.G * pt.n - pt.K * pt.n_alpha_coef * Sym3::Identity();
+  const Voigt6 df_ce = tensor::to_voigt_stress(ce_df);
+  return elastic - ce_r * df_ce.transpose() / denominator;
+}
+
+UpdateResult<SanisandState> update(const SanisandParams& params, const SanisandState& start,
+                                   const Sym3& strain_increment,
+                                   const IntegrationOptions& options) {
+  return integrate<SanisandTraits>(params, start, strain_increment, options, params.p_at);
+}
+
+SanisandState sanisand_initial_state(const SanisandParams& params, const Sym3& stress,
+                                     double void_ratio) {
+  const double p = tensor::mean(stress);
+  if (!stress.allFinite() || !(p > 0.0)) {
+    throw input_error("the initial mean effective stress must be positive (compression positive)",
+                      {.key = "p", .value = std::to_string(p), .allowed = "> 0 Pa"});
+  }
+  if (!(void_ratio > 0.0) || !std::isfinite(void_ratio)) {
+    throw input_error("the initial void ratio must be positive",
+                      {.key = "e0", .value = std::to_string(void_ratio), .allowed = "> 0"});
+  }
+  SanisandState state;
+  state.stress = tensor::symmetrize(stress);
+  state.void_ratio = void_ratio;
+  // Stage switch: α at the current stress ratio puts the stress on the cone's axis (f < 0).
+  state.alpha = tensor::deviator(state.stress) / p;
+  state.alpha_in = state.alpha;
+  state.alpha_in_previous = state.alpha;
+  state.fabric = Sym3::Zero();
+  state.p_in = p;
+  state.eq_plastic_strain = 0.0;
+  state.liquefaction_factor = 0.0;
+  if (yield_function(params, state.stress, state.alpha) > 0.0) {
+    throw input_error("initial state outside the yield surface", {.key = "stress"});
+  }
+  return state;
+}
+
+double void_ratio_from_relative_density(const SanisandParams& params, double relative_density) {
+  if (!(relative_density >= 0.0 && relative_density <= 1.0)) {
+    throw input_error("relative density out of range",
+                      {.key = "relative_density", .value = std::to_string(relative_density),
+                       .allowed = "[0, 1]"});
+  }
+  return params.e_max - relative_density * (params.e_max - params.e_min);
+}
+
+UpdateResult<SanisandState> drift_correct(const SanisandParams& params,
+                                          const SanisandState& state,
+                                          const IntegrationOptions& options) {
+  UpdateResult<SanisandState> result{state, {}, Mat6::Zero()};
+  SanisandState current = state;
+  double f = yield_function(params, current.stress, current.alpha);
+  double p = tensor::mean(current.stress);
+  if (!(p > 0.0) || !std::isfinite(f)) {
+    result.info.status = Status::failed;
+    return result;
+  }
+  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
+    if (f <= options.yield_tolerance * p) {
+      result.state = current;
+      result.info.yield_ratio = std::max(f, 0.0) / p;
+      result.info.plastic = iteration > 0;
+      return result;
+    }
+    ++result.info.iterations;
+    const SanisandPoint pt = evaluate(params, current);
+    SanisandState candidate = current;
+    const double denominator = pt.df_Ce_R + pt.K_p;
+    bool improved = false;
+    if (denominator > 0.0 && std::isfinite(denominator)) {
+      const double d_lambda = f / denominator;
+      candidate.stress -= d_lambda * pt.Ce_R;
+      candidate.alpha += d_lambda * (2.0 / 3.0 * pt.h) * (pt.alpha_b - current.alpha);
+      const double f_candidate = yield_function(params, candidate.stress, candidate.alpha);
+      improved = tensor::mean(candidate.stress) > 0.0 && std::abs(f_candidate) < std::abs(f);
+    }
+    if (!improved) {
+      // Normal correction σ − L ∂f/∂σ with α fixed, L = f / (∂f/∂σ : ∂f/∂σ).
+      candidate = current;
+      candidate.stress -= f / tensor::contract(pt.df_dsigma, pt.df_dsigma) * pt.df_dsigma;
+    }
+    current = candidate;
+    f = yield_function(params, current.stress, current.alpha);
+    p = tensor::mean(current.stress);
+    if (!(p > 0.0) || !std::isfinite(f)) break;
+  }
+  result.info.status = Status::failed;
+  return result;
+}
+
+}  // namespace liquefy::material
