@@ -1,0 +1,89 @@
+#pragma once
+// Mixed strain/stress control of one material point (spec 02, "Mixed control").
+//
+// A step is six linear conditions on the increments: each either on the engineering strain
+// increment (row · Δε = target) or on the effective-stress increment (row · Δσ = target),
+// Voigt order xx, yy, zz, xy, yz, xz. A strain-controlled component is the unit row on
+// strain, a stress-controlled one the unit row on stress; constraints such as Δεv = 0 or
+// Δε_xx = Δε_yy are strain rows with several entries, "deviatoric normal stress held" a
+// stress row. The driver solves for the strain increment that satisfies all six.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/sym3.hpp"
+#include "material/material.hpp"
+
+namespace liquefy::lab {
+
+enum class On : std::uint8_t { strain, stress };
+
+struct Condition {
+  On on = On::strain;
+  Voigt6 row = Voigt6::Zero();
+  double target = 0.0;  ///< strain increment [-] or stress increment [Pa] per step
+  std::string label;    ///< for messages: "eps_zz", "sig_xx", "volume", ...
+};
+
+/// Unit conditions by component index 0..5 (xx, yy, zz, xy, yz, xz).
+Condition strain_component(int component, double increment);
+Condition stress_component(int component, double increment_pa);
+/// Δε_xx + Δε_yy + Δε_zz = 0 (constant volume: undrained, saturated, incompressible grains).
+Condition constant_volume();
+/// Δε_xx − Δε_yy = 0 (axisymmetric lateral strains).
+Condition equal_lateral_strain();
+/// Δs_ii = 0 for a normal component i (deviatoric normal stress held).
+Condition deviatoric_stress_held(int component);
+
+const char* component_name(int component);  ///< "xx", "yy", ...
+
+/// Six conditions, checked on construction: the strain rows must be independent and, with the
+/// stress rows mapped through an isotropic elastic stiffness, the system must be regular;
+/// otherwise the controls contradict each other or leave a component undetermined (input
+/// error naming the conditions).
+class StepControl {
+ public:
+  explicit StepControl(std::vector<Condition> conditions);
+  const std::vector<Condition>& conditions() const { return conditions_; }
+  bool all_strain() const { return stress_rows_ == 0; }
+  /// Scales every target (the same direction with a smaller step, or a reversal with −1).
+  StepControl scaled(double factor) const;
+  /// The unique strain increment when all conditions are on strain.
+  const Voigt6& direct_strain() const { return direct_strain_; }
+
+ private:
+  std::vector<Condition> conditions_;
+  int stress_rows_ = 0;
+  Voigt6 direct_strain_ = Voigt6::Zero();
+};
+
+struct SolverOptions {
+  /// Converged when every stress condition is met within
+  /// relative_tolerance · max(p, 1 kPa) + absolute_tolerance (Pa).
+  double relative_tolerance = 1e-8;
+  double absolute_tolerance = 1e-6;
+  int max_iterations = 40;
+};
+
+struct StepSolution {
+  material::MaterialState state;
+  material::UpdateInfo info;
+  Voigt6 strain_increment = Voigt6::Zero();  ///< engineering shear strains
+  int iterations = 0;       ///< material updates spent on this step
+  double residual = 0.0;    ///< largest stress-condition violation [Pa]
+  bool converged = false;
+  std::string failure;      ///< why not, when not converged
+};
+
+/// Solves one step from `start`. `guess` (engineering strain increment) seeds the iteration;
+/// pass the previous step's solution for a warm start. Newton with the material's
+/// elastoplastic tangent; when the tangent is missing or the iteration stalls, a
+/// finite-difference Jacobian with a backtracking line search. Never throws on
+/// non-convergence: the caller decides (and reports stage and step).
+StepSolution solve_step(const material::MaterialModel& model, const material::MaterialState& start,
+                        const StepControl& control, const Voigt6& guess,
+                        const material::IntegrationOptions& integration,
+                        const SolverOptions& options);
+
+}  // namespace liquefy::lab

@@ -1,0 +1,436 @@
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <limits>
+
+#include "core/error.hpp"
+#include "lab/protocol.hpp"
+
+namespace liquefy::lab_detail {
+// Outside namespace lab so that the unqualified call below finds only a model's own
+// function (by ADL), never lab::state_parameter.
+template <class State>
+double liquefaction_factor_of(const State& state) {
+  if constexpr (requires { state.liquefaction_factor; }) {
+    return state.liquefaction_factor;
+  } else {
+    return 0.0;
+  }
+}
+
+template <class Params, class State>
+double state_parameter_of(const Params& params, const State& state) {
+  // Models with a critical state publish `state_parameter(params, state)` (found by ADL).
+  if constexpr (requires { state_parameter(params, state); }) {
+    return state_parameter(params, state);
+  } else {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+}  // namespace liquefy::lab_detail
+
+namespace liquefy::lab {
+namespace {
+
+constexpr int kXX = 0, kYY = 1, kZZ = 2, kXY = 3, kYZ = 4, kXZ = 5;
+constexpr double kPa = 1e-3;  // Pa → kPa
+
+/// The per-step conditions of a standard test, loading in the positive direction.
+std::vector<Condition> standard_conditions(const Stage& stage) {
+  const double d = stage.strain_increment;
+  const bool undrained = stage.drainage == Drainage::undrained;
+  switch (stage.type) {
+    case StageType::triaxial:
+      if (undrained) {
+        return {equal_lateral_strain(), constant_volume(), strain_component(kZZ, d),
+                strain_component(kXY, 0), strain_component(kYZ, 0), strain_component(kXZ, 0)};
+      }
+      return {stress_component(kXX, 0), stress_component(kYY, 0), strain_component(kZZ, d),
+              strain_component(kXY, 0), strain_component(kYZ, 0), strain_component(kXZ, 0)};
+    case StageType::simple_shear:
+      // Constant height when undrained (all normal strains zero ⇒ constant volume); drained
+      // simple shear keeps σ'_zz instead. Lateral strains are zero in both (K0 box).
+      return {strain_component(kXX, 0), strain_component(kYY, 0),
+              undrained ? strain_component(kZZ, 0) : stress_component(kZZ, 0),
+              strain_component(kXY, 0), strain_component(kYZ, 0), strain_component(kXZ, d)};
+    case StageType::torsional:
+      if (undrained) {
+        return {deviatoric_stress_held(kXX), deviatoric_stress_held(kYY), constant_volume(),
+                strain_component(kXY, 0), strain_component(kYZ, 0), strain_component(kXZ, d)};
+      }
+      return {stress_component(kXX, 0), stress_component(kYY, 0), stress_component(kZZ, 0),
+              strain_component(kXY, 0), strain_component(kYZ, 0), strain_component(kXZ, d)};
+    case StageType::reconsolidation:
+    case StageType::general:
+      break;
+  }
+  return stage.conditions;
+}
+
+/// Δu / reference of an undrained stage (spec 02, "Pore pressure"): total stress held in the
+/// controlled direction, so Δu = −Δσ' there.
+double pore_pressure_ratio(const Stage& stage, const Voigt6& start, const Voigt6& now) {
+  if (stage.drainage != Drainage::undrained) return 0.0;
+  const double p0 = start.head<3>().mean();
+  switch (stage.type) {
+    case StageType::triaxial:
+      return (start(kXX) - now(kXX)) / p0;  // cell pressure constant
+    case StageType::simple_shear:
+      return (start(kZZ) - now(kZZ)) / start(kZZ);  // r_u = Δu / σ'_v0
+    default:
+      return (p0 - now.head<3>().mean()) / p0;
+  }
+}
+
+std::string describe_state(const Voigt6& stress, double void_ratio) {
+  return fmt::format("σ' = [{:.4g}, {:.4g}, {:.4g}, {:.4g}, {:.4g}, {:.4g}] kPa, p' = {:.4g} kPa, "
+                     "e = {:.5f}",
+                     stress(0) * kPa, stress(1) * kPa, stress(2) * kPa, stress(3) * kPa,
+                     stress(4) * kPa, stress(5) * kPa, stress.head<3>().mean() * kPa, void_ratio);
+}
+
+class TestRunner {
+ public:
+  TestRunner(const LabTest& test, const RunHooks& hooks)
+      : test_(test), hooks_(hooks), state_(material::initial_state(test.model, test.initial_stress,
+                                                                   test.initial_void_ratio)) {}
+
+  TestResult run() {
+    emit(0, 0.0, 0, false, false);
+    for (std::size_t k = 0; k < test_.stages.size() && !result_.cancelled; ++k) {
+      stage_index_ = static_cast<int>(k);
+      result_.stages.push_back(run_stage(test_.stages[k]));
+    }
+    result_.final_state = state_;
+    result_.steps = step_;
+    return result_;
+  }
+
+ private:
+  Voigt6 current_stress() const { return tensor::to_voigt_stress(material::stress(state_)); }
+
+  void emit(int substeps, double cycle, int iterations, bool reversal, bool unreliable) {
+    if (!hooks_.on_step) return;
+    StepRecord record;
+    record.step = step_;
+    record.stage = stage_index_;
+    record.cycle = cycle;
+    record.strain = strain_;
+    record.stress = current_stress();
+    record.void_ratio = material::void_ratio(state_);
+    record.psi = state_parameter(test_.model, state_);
+    record.ru = ru_;
+    record.l = liquefaction_factor(state_);
+    record.substeps = substeps;
+    record.iterations = iterations;
+    record.reversal = reversal;
+    record.unreliable = unreliable;
+    hooks_.on_step(record);
+  }
+
+  [[noreturn]] void fail_step(const Stage& stage, const StepSolution& solution) const {
+    throw Error(ErrorKind::numerical,
+                fmt::format("{} ({}): step {} not solved: {}; largest stress-condition violation "
+                            "{:.3g} Pa after {} material updates; state at the start of the step: {}",
+                            stage.key, to_string(stage.type), step_ + 1, solution.failure,
+                            solution.residual, solution.iterations,
+                            describe_state(current_stress(), material::void_ratio(state_))),
+                {.key = stage.key});
+  }
+
+  StepSolution solve(const Stage& stage, const StepControl& control, const Voigt6& guess) const {
+    StepSolution solution =
+        solve_step(test_.model, state_, control, guess, test_.integration, test_.solver);
+    if (!solution.converged) fail_step(stage, solution);
+    return solution;
+  }
+
+  void accept(StepSolution&& solution) {
+    state_ = std::move(solution.state);
+    strain_ += solution.strain_increment;
+    ++step_;
+    if (solution.info.status == material::Status::unreliable) ++result_.unreliable_steps;
+  }
+
+  void report_progress(double stage_fraction) {
+    if (!hooks_.on_progress || (step_ & 255) != 0) return;
+    const double total = static_cast<double>(test_.stages.size());
+    hooks_.on_progress(std::clamp((stage_index_ + std::clamp(stage_fraction, 0.0, 1.0)) / total,
+                                  0.0, 1.0));
+  }
+
+  bool cancelled() {
+    if (hooks_.cancelled && hooks_.cancelled()) {
+      result_.cancelled = true;
+      return true;
+    }
+    return false;
+  }
+
+  MetricSample sample(const Stage& stage, const Voigt6& start_strain, const Voigt6& start_stress) {
+    const Voigt6 stress = current_stress();
+    ru_ = pore_pressure_ratio(stage, start_stress, stress);
+    const Voigt6 relative = strain_ - start_strain;
+    MetricSample s;
+    s.step = step_;
+    s.strain = driving_strain(stage, relative);
+    s.gamma = stage.type == StageType::triaxial ? relative(kZZ) - relative(kXX) : relative(kXZ);
+    s.p = stress.head<3>().mean();
+    s.ru = ru_;
+    s.l = liquefaction_factor(state_);
+    return s;
+  }
+
+  static double driving_strain(const Stage& stage, const Voigt6& relative_strain) {
+    return stage.type == StageType::triaxial ? relative_strain(kZZ) : relative_strain(kXZ);
+  }
+  static double controlled_stress(const Stage& stage, const Voigt6& stress) {
+    return stage.type == StageType::triaxial ? stress(kZZ) - stress(kXX) : stress(kXZ);
+  }
+
+  StageMetrics run_stage(const Stage& stage) {
+    if (stage.type == StageType::reconsolidation) return run_reconsolidation(stage);
+    if (stage.type == StageType::general) return run_general(stage);
+    return run_standard(stage);
+  }
+
+  StageMetrics run_standard(const Stage& stage) {
+    const Voigt6 start_strain = strain_;
+    const Voigt6 start_stress = current_stress();
+    const double p0 = start_stress.head<3>().mean();
+    CycleMetrics metrics(stage.metrics, p0);
+    ru_ = 0.0;
+
+    std::optional<double> high = stage.reverse_high;
+    std::optional<double> low = stage.reverse_low;
+    if (stage.csr) {
+      const double reference = stage.type == StageType::simple_shear ? start_stress(kZZ) : p0;
+      high = *stage.csr * reference;
+      low = -*stage.csr * reference;
+    }
+    const bool stress_reversal = high.has_value() || low.has_value();
+    const StepControl base(standard_conditions(stage));
+    double direction = stage.negative_first ? -1.0 : 1.0;
+    Voigt6 guess = base.scaled(direction).direct_strain();
+    if (!base.all_strain()) {
+      guess = Voigt6::Zero();
+      guess(stage.type == StageType::triaxial ? kZZ : kXZ) = direction * stage.strain_increment;
+    }
+    long stage_steps = 0;
+
+    while (true) {
+      if (cancelled()) return metrics.finish("cancelled");
+      const StepControl control = base.scaled(direction);
+      const double strain_before = driving_strain(stage, strain_ - start_strain);
+      const double stress_before = controlled_stress(stage, current_stress());
+      StepSolution solution = solve(stage, control, guess);
+      const Voigt6 relative_after = strain_ + solution.strain_increment - start_strain;
+      double strain_after = driving_strain(stage, relative_after);
+      double stress_after = controlled_stress(
+          stage, tensor::to_voigt_stress(material::stress(solution.state)));
+
+      // Which event this step would overshoot, and the fraction of the step that lands on it.
+      bool reversal = false;
+      bool target_reached = false;
+      double fraction = 1.0;
+      auto land_on = [&](double before, double after, double level) {
+        const double span = after - before;
+        return span != 0.0 ? std::clamp((level - before) / span, 0.0, 1.0) : 1.0;
+      };
+      if (stress_reversal) {
+        const std::optional<double>& level = direction > 0 ? high : low;
+        if (level && direction * (stress_after - *level) >= 0.0) {
+          reversal = true;
+          fraction = land_on(stress_before, stress_after, *level);
+        }
+      } else if (stage.strain_amplitude) {
+        const double level = direction * *stage.strain_amplitude;
+        if (direction * (strain_after - level) >= 0.0) {
+          reversal = true;
+          fraction = land_on(strain_before, strain_after, level);
+        }
+      } else {
+        if (stage.target_strain) {
+          const double level = (stage.negative_first ? -1.0 : 1.0) * *stage.target_strain;
+          if (direction * (strain_after - level) >= 0.0) {
+            target_reached = true;
+            fraction = land_on(strain_before, strain_after, level);
+          }
+        }
+        if (stage.target_q && !target_reached) {
+          const double level = *stage.target_q;
+          const bool rising = level >= controlled_stress(stage, start_stress);
+          if ((rising && stress_after >= level) || (!rising && stress_after <= level)) {
+            target_reached = true;
+            fraction = land_on(stress_before, stress_after, level);
+          }
+        }
+      }
+      if (fraction <= 1e-12) {
+        fraction = 0.0;  // already on the level: the event happens without another step
+      } else if (fraction < 1.0 - 1e-12) {
+        solution = solve(stage, control.scaled(fraction), solution.strain_increment * fraction);
+      }
+      const int substeps = solution.info.substeps;
+      const int iterations = solution.iterations;
+      const bool unreliable = solution.info.status == material::Status::unreliable;
+      if (fraction > 0.0) {
+        guess = solution.strain_increment / fraction;
+        accept(std::move(solution));
+        ++stage_steps;
+        const MetricSample s = sample(stage, start_strain, start_stress);
+        strain_after = s.strain;
+        emit(substeps, metrics.cycles(), iterations, reversal, unreliable);
+        metrics.add(s);
+      }
+      if (reversal) {
+        metrics.reversal();
+        direction = -direction;
+        guess = -guess;
+        if (metrics.half_cycles() >= 2 * stage.max_cycles) return metrics.finish("max_cycles");
+      }
+      if (target_reached) return metrics.finish("target");
+
+      const Voigt6 relative = strain_ - start_strain;
+      const double magnitude = std::abs(driving_strain(stage, relative));
+      if (stage.stop.gamma_sa && magnitude >= *stage.stop.gamma_sa) {
+        return metrics.finish("stop.gamma_sa");
+      }
+      if (stage.stop.axial_strain && std::abs(relative(kZZ)) >= *stage.stop.axial_strain) {
+        return metrics.finish("stop.axial_strain");
+      }
+      if (stage.stop.ru && ru_ >= *stage.stop.ru) return metrics.finish("stop.ru");
+      if (stage.stop.l && liquefaction_factor(state_) >= *stage.stop.l) {
+        return metrics.finish("stop.l");
+      }
+      if (magnitude > stage.max_strain) {
+        const std::string what = stress_reversal ? (stage.csr ? "csr" : "reversal level")
+                                                 : "target";
+        throw input_error(
+            fmt::format("{}: the material did not reach the {} in half-cycle {} before the "
+                        "driving strain exceeded max_strain = {} (state: {}); lower the "
+                        "amplitude or raise {}.max_strain",
+                        stage.key, what, metrics.half_cycles() + 1, stage.max_strain,
+                        describe_state(current_stress(), material::void_ratio(state_)),
+                        stage.key),
+            {.key = stage.key + (stage.csr ? ".csr" : stress_reversal ? ".q_amplitude_kpa"
+                                                                      : ".max_strain"),
+             .allowed = "a level the material reaches within max_strain"});
+      }
+      if (stage_steps >= stage.max_steps) {
+        throw input_error(fmt::format("{}: no end after max_steps = {} steps", stage.key,
+                                      stage.max_steps),
+                          {.key = stage.key + ".max_steps"});
+      }
+      double fraction_done = 0.0;
+      if (stage.cyclic()) {
+        fraction_done = metrics.half_cycles() / (2.0 * std::max(stage.max_cycles, 1));
+      } else if (stage.target_strain) {
+        fraction_done = magnitude / std::max(*stage.target_strain, 1e-300);
+      }
+      report_progress(fraction_done);
+    }
+  }
+
+  StageMetrics run_reconsolidation(const Stage& stage) {
+    const Voigt6 start_strain = strain_;
+    const Voigt6 start_stress = current_stress();
+    CycleMetrics metrics(stage.metrics, start_stress.head<3>().mean());
+    ru_ = 0.0;
+    const double change = std::max(std::abs(stage.target_sigma_v - start_stress(kZZ)),
+                                   std::abs(start_stress(kXZ)));
+    const long steps = std::max(1L, static_cast<long>(std::ceil(change / stage.stress_increment)));
+    Voigt6 guess = Voigt6::Zero();
+    for (long i = 0; i < steps; ++i) {
+      if (cancelled()) return metrics.finish("cancelled");
+      const Voigt6 stress = current_stress();
+      const double remaining = static_cast<double>(steps - i);
+      const StepControl control({strain_component(kXX, 0), strain_component(kYY, 0),
+                                 stress_component(kZZ, (stage.target_sigma_v - stress(kZZ)) / remaining),
+                                 strain_component(kXY, 0), strain_component(kYZ, 0),
+                                 stress_component(kXZ, -stress(kXZ) / remaining)});
+      StepSolution solution = solve(stage, control, guess);
+      guess = solution.strain_increment;
+      const int substeps = solution.info.substeps;
+      const int iterations = solution.iterations;
+      const bool unreliable = solution.info.status == material::Status::unreliable;
+      accept(std::move(solution));
+      const MetricSample s = sample(stage, start_strain, start_stress);
+      emit(substeps, 0.0, iterations, false, unreliable);
+      metrics.add(s);
+      report_progress(static_cast<double>(i + 1) / static_cast<double>(steps));
+    }
+    return metrics.finish("target");
+  }
+
+  StageMetrics run_general(const Stage& stage) {
+    const Voigt6 start_strain = strain_;
+    const Voigt6 start_stress = current_stress();
+    CycleMetrics metrics(stage.metrics, start_stress.head<3>().mean());
+    ru_ = 0.0;
+    const StepControl control(stage.conditions);
+    Voigt6 guess = control.all_strain() ? control.direct_strain() : Voigt6::Zero();
+    for (long i = 0; i < stage.steps; ++i) {
+      if (cancelled()) return metrics.finish("cancelled");
+      StepSolution solution = solve(stage, control, guess);
+      guess = solution.strain_increment;
+      const int substeps = solution.info.substeps;
+      const int iterations = solution.iterations;
+      const bool unreliable = solution.info.status == material::Status::unreliable;
+      accept(std::move(solution));
+      const MetricSample s = sample(stage, start_strain, start_stress);
+      emit(substeps, 0.0, iterations, false, unreliable);
+      metrics.add(s);
+      if (stage.stop.ru && ru_ >= *stage.stop.ru) return metrics.finish("stop.ru");
+      if (stage.stop.l && liquefaction_factor(state_) >= *stage.stop.l) {
+        return metrics.finish("stop.l");
+      }
+      report_progress(static_cast<double>(i + 1) / static_cast<double>(stage.steps));
+    }
+    return metrics.finish("steps");
+  }
+
+  const LabTest& test_;
+  const RunHooks& hooks_;
+  material::MaterialState state_;
+  Voigt6 strain_ = Voigt6::Zero();
+  long step_ = 0;
+  int stage_index_ = 0;
+  double ru_ = 0.0;
+  TestResult result_;
+};
+
+}  // namespace
+
+const char* to_string(StageType type) {
+  switch (type) {
+    case StageType::triaxial: return "triaxial";
+    case StageType::simple_shear: return "simple_shear";
+    case StageType::torsional: return "torsional";
+    case StageType::reconsolidation: return "reconsolidation";
+    case StageType::general: return "general";
+  }
+  return "?";
+}
+
+double liquefaction_factor(const material::MaterialState& state) {
+  return std::visit([](const auto& s) { return lab_detail::liquefaction_factor_of(s); }, state);
+}
+
+double state_parameter(const material::MaterialModel& model, const material::MaterialState& state) {
+  return std::visit(
+      [&](const auto& params) {
+        using State = typename material::StateOf<std::decay_t<decltype(params)>>::type;
+        const State* s = std::get_if<State>(&state);
+        return s ? lab_detail::state_parameter_of(params, *s) : std::numeric_limits<double>::quiet_NaN();
+      },
+      model);
+}
+
+TestResult run_test(const LabTest& test, const RunHooks& hooks) {
+  if (test.stages.empty()) throw input_error("a lab test needs at least one [[stage]]", {.key = "stage"});
+  return TestRunner(test, hooks).run();
+}
+
+}  // namespace liquefy::lab

@@ -1,0 +1,90 @@
+#pragma once
+// Cycle metrics of one stage, exactly as spec 02 "Cycle metrics" defines them, accumulated
+// step by step so they apply equally to a driver run and to a synthetic signal in a test.
+//
+// Definitions (also in docs/lab.md):
+//  - a half-cycle is the path between two consecutive reversals (the first one starts at the
+//    stage start, the last one ends at the stage end); N = completed half-cycles / 2;
+//  - the amplitude of a half-cycle is max |strain| in it, the driving strain measured from the
+//    stage start (γ_xz for simple shear and torsion: γ_SA; ε_zz for triaxial: ε_a,SA);
+//  - N to an amplitude criterion (1, 3, 5 %) is N at the first step where |strain| reaches it,
+//    i.e. the half-cycles completed before the one in which it happens, over two;
+//  - the double amplitude of a cycle is max − min of the strain over its two half-cycles;
+//  - initial liquefaction is the first step with r_u ≥ ru_threshold or p ≤ p_ratio · p0;
+//  - γ_sf of a half-cycle is Σ |Δγ| over its steps that end with p < p_th;
+//  - a criterion not reached is std::nullopt, written as null, never a number.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace liquefy::lab {
+
+struct MetricsOptions {
+  double ru_threshold = 0.98;
+  double p_ratio_threshold = 0.01;  ///< initial liquefaction also when p ≤ this · p0
+  double p_th = 10e3;               ///< semifluidized threshold [Pa] for γ_sf
+  std::vector<double> amplitude_criteria{0.01, 0.03, 0.05};
+};
+
+/// One step as the metrics see it.
+struct MetricSample {
+  long step = 0;
+  double strain = 0.0;  ///< driving strain from the stage start (γ_xz or ε_zz)
+  double gamma = 0.0;   ///< shear strain from the stage start used for γ_sf
+  double p = 0.0;       ///< mean effective stress [Pa]
+  double ru = 0.0;
+  double l = 0.0;
+};
+
+struct StageMetrics {
+  std::vector<long> reversal_steps;
+  std::vector<double> amplitude_per_half_cycle;      ///< γ_SA or ε_a,SA
+  std::vector<double> gamma_sf_per_half_cycle;
+  std::vector<double> double_amplitude_per_cycle;    ///< complete cycles only
+  int half_cycles = 0;                               ///< completed (reversals)
+  std::optional<double> cycles_to_liquefaction;
+  std::optional<long> liquefaction_step;
+  std::vector<std::optional<double>> cycles_to_amplitude;  ///< per MetricsOptions criterion
+  double final_l = 0.0;
+  double final_ru = 0.0;
+  double max_ru = 0.0;
+  double min_p = 0.0;  ///< [Pa]
+  double max_abs_strain = 0.0;
+  long steps = 0;
+  std::string end_reason;  ///< "target", "max_cycles", "stop.gamma_sa", "steps", "cancelled", ...
+};
+
+class CycleMetrics {
+ public:
+  CycleMetrics(MetricsOptions options, double p0);
+  /// Feeds the state at the end of a step (the stage's start state is not a step).
+  void add(const MetricSample& sample);
+  /// The step fed last was a reversal: its half-cycle ends there.
+  void reversal();
+  int half_cycles() const { return completed_half_cycles_; }
+  double cycles() const { return 0.5 * completed_half_cycles_; }
+  /// Closes the running half-cycle (if it has steps) and returns the metrics.
+  StageMetrics finish(std::string end_reason);
+  const MetricsOptions& options() const { return options_; }
+
+ private:
+  void close_half_cycle();
+
+  MetricsOptions options_;
+  double p0_;
+  StageMetrics metrics_;
+  int completed_half_cycles_ = 0;
+  bool half_open_ = false;  ///< the running half-cycle has at least one step
+  double half_max_abs_ = 0.0;
+  double half_min_ = 0.0;
+  double half_max_ = 0.0;
+  double half_gamma_sf_ = 0.0;
+  double previous_gamma_ = 0.0;
+  std::vector<double> half_min_list_;
+  std::vector<double> half_max_list_;
+  bool any_sample_ = false;
+  long last_step_ = 0;
+};
+
+}  // namespace liquefy::lab
