@@ -704,6 +704,10 @@ void TableReader::Shared::apply_override(const std::string& text) {
     const std::string& part = parts[k];
     walked += (walked.empty() ? "" : ".") + part;
     toml::node* next = table->get(part);
+    if (next == nullptr && is_index(parts[k + 1])) {
+      c.allowed = fmt::format("indices of [[{}]] tables present in the case file", walked);
+      throw input_error(fmt::format("the case has no [[{}]] to index", walked), c);
+    }
     if (next == nullptr) {
       // A missing intermediate is a new table, so --set can add a whole [section].
       next = &table->insert_or_assign(part, toml::table{}).first->second;

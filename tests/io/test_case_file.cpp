@@ -227,7 +227,10 @@ TEST(CaseFile, OverrideIndexOutOfRangeIsInputError) {
   Error e = expect_input_error([] { CaseFile::parse(kCase, "demo.toml", {"stage.2.csr=0.1"}); });
   EXPECT_NE(e.context().file.find("--set stage.2.csr=0.1"), std::string::npos);
   EXPECT_EQ(e.context().allowed, "index in [0, 1]");
+  e = expect_input_error([] { CaseFile::parse(kCase, "demo.toml", {"phase.0.csr=0.1"}); });
+  EXPECT_NE(std::string(e.what()).find("no [[phase]] to index"), std::string::npos) << e.what();
   e = expect_input_error([] { CaseFile::parse(kCase, "demo.toml", {"material.nu.x=1"}); });
+  EXPECT_NE(std::string(e.what()).find("'material.nu' is a number"), std::string::npos) << e.what();
   e = expect_input_error([] { CaseFile::parse(kCase, "demo.toml", {"material.nu"}); });
   EXPECT_NE(std::string(e.what()).find("malformed"), std::string::npos);
 }
