@@ -1,12 +1,21 @@
-# Every cmd_<name>.cpp is one subcommand that registers itself (see command.hpp).
-file(GLOB LIQUEFY_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(liquefy main.cpp ${LIQUEFY_COMMAND_SOURCES})
-set(LIQUEFY_APP_LIBS liquefy::core liquefy::material)
-foreach(module io lab dem continuum)
+# liquefy_app: the command registry and the run lifecycle (runner), a library so the tests can
+# drive the runner with their own test-only commands.
+set(LIQUEFY_APP_LIBS liquefy::core liquefy::material liquefy::io)
+foreach(module lab dem continuum)
   if(TARGET liquefy_${module})
     list(APPEND LIQUEFY_APP_LIBS liquefy::${module})
   endif()
 endforeach()
-target_link_libraries(liquefy PRIVATE ${LIQUEFY_APP_LIBS} CLI11::CLI11 fmt::fmt)
+liquefy_module(NAME app
+  SOURCES command.cpp runner.cpp
+  DEPS liquefy::core liquefy::io CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
+       tomlplusplus::tomlplusplus)
+
+# Every cmd_<name>.cpp is one subcommand that registers itself (see command.hpp). They are
+# compiled into the executable itself, so their static registrars are never dropped.
+file(GLOB LIQUEFY_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+add_executable(liquefy main.cpp ${LIQUEFY_COMMAND_SOURCES})
+target_link_libraries(liquefy PRIVATE liquefy::app ${LIQUEFY_APP_LIBS} CLI11::CLI11 fmt::fmt
+  nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 target_compile_definitions(liquefy PRIVATE LIQUEFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 liquefy_apply_flags(liquefy)

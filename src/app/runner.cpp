@@ -1,0 +1,405 @@
+#include "app/runner.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+#include <unistd.h>
+
+#include <ctime>
+#include <fstream>
+#include <new>
+#include <ostream>
+#include <sstream>
+#include <system_error>
+
+#include "core/cancel.hpp"
+#include "core/error.hpp"
+#include "io/case_file.hpp"
+#include "io/check.hpp"
+#include "io/csv.hpp"
+
+namespace liquefy::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Folders this run created, removed again (when still empty) if the case turns out to be
+/// unusable, so a rejected case leaves nothing behind.
+struct CreatedFolders {
+  std::vector<fs::path> created;  // outermost first
+  void remove_if_empty() {
+    for (auto it = created.rbegin(); it != created.rend(); ++it) {
+      std::error_code ec;
+      if (fs::is_empty(*it, ec) && !ec) fs::remove(*it, ec);
+    }
+    created.clear();
+  }
+};
+
+Error output_error(const fs::path& dir, const std::string& message) {
+  return input_error(message, ErrorContext{.key = "--out", .value = dir.string()});
+}
+
+/// Creates `dir` (and parents) and proves it writable with a probe file. Input error naming
+/// the offending path when a parent is a regular file, creation is refused, or writing fails.
+CreatedFolders prepare_output_dir(const fs::path& dir) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    throw output_error(dir, "the output folder exists and is not a folder");
+  }
+  CreatedFolders folders;
+  std::vector<fs::path> missing;
+  for (fs::path p = fs::absolute(dir); !p.empty(); p = p.parent_path()) {
+    if (fs::exists(p, ec)) {
+      if (!fs::is_directory(p, ec)) {
+        throw output_error(dir, fmt::format("cannot create the output folder: '{}' is a file, "
+                                            "not a folder", p.string()));
+      }
+      break;
+    }
+    missing.push_back(p);
+    if (p == p.parent_path()) break;
+  }
+  for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+    if (!fs::create_directory(*it, ec) && ec) {
+      folders.remove_if_empty();
+      throw output_error(dir, fmt::format("cannot create the output folder: {}", ec.message()));
+    }
+    folders.created.push_back(*it);
+  }
+  const fs::path probe = dir / fmt::format(".liquefy-write-test-{}", ::getpid());
+  bool writable = false;
+  {
+    std::ofstream file(probe);
+    file << "probe\n";
+    file.flush();
+    writable = file.good();
+  }
+  fs::remove(probe, ec);
+  if (!writable || access(dir.c_str(), W_OK) != 0) {
+    folders.remove_if_empty();
+    throw output_error(dir, "the output folder is not writable");
+  }
+  return folders;
+}
+
+/// `[reduced] set = ["key=value", ...]` read straight from the TOML text: the validating
+/// reader has no string-array accessor, and these strings are overrides, not case values.
+std::vector<std::string> reduced_overrides(const io::CaseFile& case_file) {
+  toml::table table;
+  try {
+    table = toml::parse(case_file.toml_text(), case_file.file().string());
+  } catch (const toml::parse_error& e) {
+    throw input_error(std::string(e.description()), ErrorContext{.file = case_file.file().string()});
+  }
+  std::vector<std::string> overrides;
+  const toml::node_view set = table["reduced"]["set"];
+  if (!set) return overrides;
+  const toml::array* array = set.as_array();
+  if (array == nullptr) {
+    throw input_error("must be an array of \"key=value\" strings",
+                      ErrorContext{.file = case_file.file().string(), .key = "reduced.set"});
+  }
+  for (std::size_t index = 0; index < array->size(); ++index) {
+    const toml::node& item = *array->get(index);
+    const auto text = item.value<std::string>();
+    if (!text || text->find('=') == std::string::npos) {
+      throw input_error("every entry must be a \"key=value\" string",
+                        ErrorContext{.file = case_file.file().string(),
+                                     .line = static_cast<int>(item.source().begin.line),
+                                     .column = static_cast<int>(item.source().begin.column),
+                                     .key = "reduced.set",
+                                     .value = fmt::format("entry {}", index)});
+    }
+    overrides.push_back(*text);
+  }
+  return overrides;
+}
+
+double seconds_between(std::chrono::system_clock::time_point a,
+                       std::chrono::system_clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+/// Adds the check verdict to the handler's summary so run.json alone tells the whole story.
+std::string summary_with_checks(const std::string& extra_json, const CaseRunOutcome& outcome) {
+  nlohmann::json summary = nlohmann::json::object();
+  if (!extra_json.empty()) {
+    summary = nlohmann::json::parse(extra_json, nullptr, /*allow_exceptions=*/false);
+    if (summary.is_discarded() || !summary.is_object()) {
+      throw Error(ErrorKind::internal, "the command's summary (extra_json) is not a JSON object");
+    }
+  }
+  summary["checks"] = {{"passed", outcome.checks_passed},
+                       {"failed", outcome.checks_failed},
+                       {"skipped", outcome.checks_skipped}};
+  return summary.dump();
+}
+
+}  // namespace
+
+std::string timestamp_for_path(std::chrono::system_clock::time_point when) {
+  const std::time_t t = std::chrono::system_clock::to_time_t(when);
+  std::tm utc{};
+  gmtime_r(&t, &utc);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y%m%d-%H%M%S", &utc);
+  return buffer;
+}
+
+fs::path default_out_dir(const std::string& case_name, std::chrono::system_clock::time_point when) {
+  const fs::path base = fs::path("runs") / fmt::format("{}-{}", case_name, timestamp_for_path(when));
+  fs::path candidate = base;
+  for (int n = 2; fs::exists(candidate); ++n) candidate = fmt::format("{}-{}", base.string(), n);
+  return candidate;
+}
+
+const CaseCommand* find_case_command(const std::string& name) {
+  for (const CaseCommand& c : case_commands()) {
+    if (c.name == name) return &c;
+  }
+  return nullptr;
+}
+
+const CaseCommand& command_for_case_file(const fs::path& case_file) {
+  std::vector<std::string> names;
+  for (const CaseCommand& c : case_commands()) names.push_back(c.name);
+  const std::string known = names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "));
+
+  toml::table table;
+  try {
+    table = toml::parse_file(case_file.string());
+  } catch (const toml::parse_error& e) {
+    throw input_error(std::string(e.description()),
+                      ErrorContext{.file = case_file.string(),
+                                   .line = static_cast<int>(e.source().begin.line),
+                                   .column = static_cast<int>(e.source().begin.column)});
+  }
+  std::string name;
+  ErrorContext context{.file = case_file.string()};
+  if (const toml::node* node = table.get("command")) {
+    const auto value = node->value<std::string>();
+    context.line = static_cast<int>(node->source().begin.line);
+    context.column = static_cast<int>(node->source().begin.column);
+    context.key = "command";
+    if (!value) throw input_error("must be a string naming a command", context);
+    name = *value;
+    context.value = '"' + name + '"';
+  } else {
+    name = fs::absolute(case_file).parent_path().filename().string();
+    context.allowed = known;
+    if (find_case_command(name) == nullptr) {
+      throw input_error(fmt::format("no case command '{}' (named by the case's folder) and no "
+                                    "top-level `command = \"...\"` key", name), context);
+    }
+  }
+  const CaseCommand* command = find_case_command(name);
+  if (command == nullptr) {
+    context.allowed = known;
+    const std::string hint = io::closest_match(name, names);
+    throw input_error(hint.empty() ? "unknown command"
+                                   : fmt::format("unknown command; did you mean '{}'?", hint),
+                      context);
+  }
+  return *command;
+}
+
+namespace {
+/// One line per check, then the totals, as printed after a run.
+void print_checks(std::ostream& out, const std::vector<io::CheckOutcome>& outcomes) {
+  for (const io::CheckOutcome& c : outcomes) {
+    out << fmt::format("  {} {}: {}\n", c.skipped ? "skip" : (c.passed ? "pass" : "FAIL"), c.name,
+                       c.detail);
+  }
+  const int passed = io::count_passed(outcomes);
+  const int failed = io::count_failed(outcomes);
+  const int skipped = static_cast<int>(outcomes.size()) - passed - failed;
+  out << fmt::format("checks: {} passed, {} failed", passed, failed)
+      << (skipped > 0 ? fmt::format(", {} skipped (full size only)", skipped) : "") << '\n';
+}
+}  // namespace
+
+int report_current_exception(std::ostream& err, std::string* message) {
+  std::string text;
+  int code = kExitFailure;
+  try {
+    throw;
+  } catch (const Error& e) {
+    text = e.what();
+    code = exit_code(e.kind());
+  } catch (const std::bad_alloc&) {
+    text = "out of memory";
+  } catch (const std::exception& e) {
+    text = e.what();
+  } catch (...) {
+    text = "unknown error (an exception that is not a std::exception)";
+  }
+  err << "error: " << text << '\n';
+  if (message != nullptr) *message = text;
+  return code;
+}
+
+CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& request,
+                        std::ostream& out, std::ostream& err) {
+  CaseRunOutcome outcome;
+  const auto start = std::chrono::system_clock::now();
+
+  // Phase 1: nothing may be left behind when the case or the output folder is unusable.
+  std::optional<io::CaseFile> case_file;
+  std::vector<std::string> overrides;
+  std::vector<io::CheckSpec> checks;
+  CreatedFolders folders;
+  try {
+    std::error_code ec;
+    if (!fs::is_regular_file(request.case_file, ec)) {
+      throw input_error(fs::exists(request.case_file, ec) ? "the case file is not a regular file"
+                                                          : "the case file does not exist",
+                        ErrorContext{.file = request.case_file.string()});
+    }
+    const std::string case_name = request.case_file.stem().string();
+    outcome.out_dir = request.out_dir.empty() ? default_out_dir(case_name, start) : request.out_dir;
+    folders = prepare_output_dir(outcome.out_dir);
+
+    case_file.emplace(io::CaseFile::load(request.case_file, request.overrides));
+    if (request.reduced) {
+      overrides = reduced_overrides(*case_file);
+      if (!overrides.empty()) {
+        overrides.insert(overrides.end(), request.overrides.begin(), request.overrides.end());
+        case_file.emplace(io::CaseFile::load(request.case_file, overrides));
+      }
+    }
+    if (overrides.empty()) overrides = request.overrides;
+
+    io::TableReader root = case_file->root();
+    const std::string declared = root.string("command", command.name);
+    if (declared != command.name) {
+      throw input_error(fmt::format("this case is for `liquefy {}`, not `liquefy {}`", declared,
+                                    command.name),
+                        root.context("command"));
+    }
+    if (auto reduced = root.optional_table("reduced")) reduced->accept_all();
+    checks = io::read_checks(root);
+  } catch (...) {
+    outcome.exit_code = report_current_exception(err, &outcome.error_message);
+    outcome.status = io::RunStatus::failed;
+    folders.remove_if_empty();
+    if (!folders.created.empty() || request.out_dir.empty()) outcome.out_dir.clear();
+    outcome.wall_seconds = seconds_between(start, std::chrono::system_clock::now());
+    return outcome;
+  }
+
+  // Phase 2: the run exists; from here on run.json records how it ended.
+  io::RunManifest manifest;
+  manifest.command = command.name;
+  manifest.result_type = command.result_type.empty() ? command.name : command.result_type;
+  manifest.case_file = fs::absolute(request.case_file).lexically_normal().string();
+  manifest.case_name = case_file->name();
+  manifest.overrides = overrides;
+  manifest.start_time = start;
+  RunContext context{.case_file = *case_file,
+                     .out_dir = outcome.out_dir,
+                     .quiet = request.quiet,
+                     .manifest = manifest,
+                     .quantities = {}};
+  bool handler_finished = false;
+  try {
+    manifest.resolved_case_json = case_file->resolved_json();
+    manifest.write(outcome.out_dir);
+    io::write_file_atomically(outcome.out_dir / "case.toml", case_file->toml_text());
+    cancel::install_signal_handler();
+    command.run(context);
+    handler_finished = true;
+  } catch (...) {
+    outcome.exit_code = report_current_exception(err, &outcome.error_message);
+  }
+
+  if (cancel::requested()) {
+    outcome.status = io::RunStatus::interrupted;
+    outcome.exit_code = kExitInterrupted;
+    if (outcome.error_message.empty()) outcome.error_message = "interrupted by a signal (Ctrl-C)";
+  } else if (!handler_finished) {
+    outcome.status = io::RunStatus::failed;
+  } else {
+    outcome.status = io::RunStatus::ok;
+    try {
+      const std::vector<io::CheckOutcome> results =
+          io::evaluate(checks, context.quantities, outcome.out_dir, request.reduced);
+      io::write_file_atomically(outcome.out_dir / "checks.json", io::checks_json(results));
+      outcome.checks_passed = io::count_passed(results);
+      outcome.checks_failed = io::count_failed(results);
+      outcome.checks_skipped =
+          static_cast<int>(results.size()) - outcome.checks_passed - outcome.checks_failed;
+      manifest.extra_json = summary_with_checks(manifest.extra_json, outcome);
+      if (!results.empty() && !request.quiet) print_checks(out, results);
+      for (const io::CheckOutcome& c : results) {
+        if (!c.passed && !c.skipped) err << "check failed: " << c.name << ": " << c.detail << '\n';
+      }
+      if (outcome.checks_failed > 0) {
+        outcome.exit_code = kExitChecksFailed;
+        outcome.error_message =
+            fmt::format("{} of {} checks failed", outcome.checks_failed, results.size());
+      }
+    } catch (...) {
+      outcome.exit_code = report_current_exception(err, &outcome.error_message);
+      outcome.status = io::RunStatus::failed;
+    }
+  }
+
+  manifest.status = outcome.status;
+  manifest.error_message = outcome.error_message;
+  manifest.end_time = std::chrono::system_clock::now();
+  outcome.wall_seconds = seconds_between(start, manifest.end_time);
+  try {
+    manifest.resolved_case_json = case_file->resolved_json();
+    manifest.write(outcome.out_dir);
+  } catch (...) {
+    const int code = report_current_exception(err, &outcome.error_message);
+    if (outcome.exit_code == kExitOk) outcome.exit_code = code;
+  }
+  if (!request.quiet) {
+    out << fmt::format("{}: {} in {:.2f} s, results in {}\n", command.name,
+                       io::to_string(outcome.status), outcome.wall_seconds,
+                       outcome.out_dir.string());
+  }
+  return outcome;
+}
+
+bool quiet_requested(const CLI::App& sub) {
+  for (const CLI::App* app = &sub; app != nullptr; app = app->get_parent()) {
+    for (const CLI::Option* option : app->get_options()) {
+      if (option->check_lname("quiet") && option->count() > 0) return true;
+    }
+  }
+  return false;
+}
+
+CLI::App* add_case_subcommand(CLI::App& app, const CaseCommand& command, int& exit_code) {
+  struct Options {
+    std::string case_file;
+    std::vector<std::string> overrides;
+    std::string out_dir;
+    bool reduced = false;
+  };
+  auto options = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(command.name, command.description);
+  sub->add_option("case", options->case_file, "case file (TOML)")->required();
+  sub->add_option("--set", options->overrides,
+                  "override a case key, e.g. --set material.e0=0.7 (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  sub->add_option("--out", options->out_dir, "output folder (default runs/<case>-<timestamp>)")
+      ->type_name("DIR");
+  sub->add_flag("--reduced", options->reduced, "apply the case's [reduced] overrides (CI size)");
+  sub->add_flag("--quiet,-q")->description("no progress or summary on stdout");
+  sub->callback([sub, options, &command, &exit_code] {
+    CaseRunRequest request{.case_file = options->case_file,
+                           .overrides = options->overrides,
+                           .out_dir = options->out_dir,
+                           .quiet = quiet_requested(*sub),
+                           .reduced = options->reduced};
+    exit_code = run_case(command, request, std::cout, std::cerr).exit_code;
+  });
+  return sub;
+}
+
+}  // namespace liquefy::app

@@ -1,0 +1,76 @@
+#pragma once
+// The run lifecycle shared by every case command (`liquefy <cmd> CASE.toml ...`) and by
+// `liquefy verify`: output folder, case loading with overrides, run.json before and after,
+// SIGINT, [[check]] evaluation and the mapping of every outcome to an exit code.
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/command.hpp"
+#include "io/run_manifest.hpp"
+
+namespace liquefy::app {
+
+/// Process exit codes of every liquefy command (documented in docs/cli.md).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;       ///< numerical, I/O or internal error
+inline constexpr int kExitInputError = 2;    ///< bad case file, option or output folder
+inline constexpr int kExitChecksFailed = 3;  ///< the run completed but a [[check]] failed
+inline constexpr int kExitInterrupted = 130; ///< SIGINT / SIGTERM (128 + SIGINT, shell convention)
+
+struct CaseRunRequest {
+  std::filesystem::path case_file;
+  std::vector<std::string> overrides;  ///< `--set key=value`, applied after [reduced] ones
+  std::filesystem::path out_dir;       ///< empty: default_out_dir(case name, now)
+  bool quiet = false;
+  bool reduced = false;                ///< apply the case's `[reduced] set = [...]` overrides
+};
+
+struct CaseRunOutcome {
+  int exit_code = kExitOk;
+  io::RunStatus status = io::RunStatus::running;
+  std::filesystem::path out_dir;  ///< empty when the run never got an output folder
+  std::string error_message;      ///< what went wrong, as printed on stderr
+  int checks_passed = 0;
+  int checks_failed = 0;
+  int checks_skipped = 0;  ///< full-size-only checks in a reduced run
+  double wall_seconds = 0.0;
+};
+
+/// Runs one case through `command`: everything the command's handler does not do itself.
+/// Never throws; messages go to `out` (summary, unless quiet) and `err` (errors).
+CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& request,
+                        std::ostream& out, std::ostream& err);
+
+/// `runs/<case-name>-<YYYYmmdd-HHMMSS>` (UTC) relative to the working directory; a suffix
+/// `-2`, `-3`, ... keeps two runs started in the same second apart.
+std::filesystem::path default_out_dir(const std::string& case_name,
+                                      std::chrono::system_clock::time_point when);
+
+/// `YYYYmmdd-HHMMSS` in UTC, as used in default folder names.
+std::string timestamp_for_path(std::chrono::system_clock::time_point when);
+
+/// The case command a case file belongs to: its top-level `command = "..."` key when present,
+/// else the name of its folder (`examples/lab/x.toml` → "lab"). Input error when the file
+/// cannot be read or parsed, or names no registered command.
+const CaseCommand& command_for_case_file(const std::filesystem::path& case_file);
+const CaseCommand* find_case_command(const std::string& name);
+
+/// Adds `name CASE.toml [--set k=v]... [--out DIR] [--reduced] [--quiet]` to `app`; the
+/// callback stores the run's exit code in `exit_code`.
+CLI::App* add_case_subcommand(CLI::App& app, const CaseCommand& command, int& exit_code);
+
+/// True when `--quiet` was given to `sub` or to any of its parents (the global flag).
+bool quiet_requested(const CLI::App& sub);
+
+/// Maps the exception being handled (call inside a catch block) to a message on `err` and an
+/// exit code: liquefy::Error by kind, bad_alloc and anything else as 1.
+int report_current_exception(std::ostream& err, std::string* message = nullptr);
+
+}  // namespace liquefy::app

@@ -1,0 +1,381 @@
+// The run lifecycle through a test-only command: run.json, exit codes for every kind of bad
+// input, output folder checks, --set and [reduced] overrides, handler failures.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <regex>
+#include <sstream>
+
+#include "core/cancel.hpp"
+#include "core/error.hpp"
+#include "support.hpp"
+
+namespace liquefy::app::testing {
+namespace {
+namespace fs = std::filesystem;
+
+/// A valid series case followed by `extra` (checks, [reduced], ...).
+std::string fmt_case(const std::string& extra) { return "[series]\ne0 = 0.7\n" + extra; }
+
+struct RunResult {
+  CaseRunOutcome outcome;
+  std::string out;
+  std::string err;
+};
+
+class Runner : public ::testing::Test {
+ protected:
+  RunResult run(const std::string& case_text, std::vector<std::string> overrides = {},
+          bool reduced = false) {
+    write_text(case_file, case_text);
+    return run_file(case_file, out_dir, std::move(overrides), reduced);
+  }
+  RunResult run_file(const fs::path& file, const fs::path& out, std::vector<std::string> overrides = {},
+               bool reduced = false, const CaseCommand& command = series_command()) {
+    std::ostringstream out_stream;
+    std::ostringstream err_stream;
+    CaseRunRequest request{.case_file = file, .overrides = std::move(overrides), .out_dir = out,
+                           .quiet = false, .reduced = reduced};
+    RunResult r;
+    r.outcome = run_case(command, request, out_stream, err_stream);
+    r.out = out_stream.str();
+    r.err = err_stream.str();
+    return r;
+  }
+  /// Bad input: exit 2, exactly one "error:" line naming what is wrong, no results.
+  void expect_input_error(const RunResult& r, const std::vector<std::string>& fragments) {
+    EXPECT_EQ(r.outcome.exit_code, kExitInputError) << r.err;
+    EXPECT_EQ(r.outcome.status, io::RunStatus::failed);
+    EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    for (const std::string& f : fragments) EXPECT_NE(r.err.find(f), std::string::npos) << f << " in: " << r.err;
+    EXPECT_FALSE(fs::exists(out_dir / "series.csv"));
+  }
+
+  TempDir dir;
+  fs::path case_file = dir / "sample.toml";
+  fs::path out_dir = dir / "out";
+};
+
+TEST_F(Runner, RunJsonRecordsResolvedCaseWithDefaultsAndOverrides) {
+  const auto before = std::chrono::steady_clock::now();
+  const RunResult r = run("[series]\ne0 = 0.7\np0_kpa = 100.0\n", {"series.p0_kpa=200"});
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count();
+  ASSERT_EQ(r.outcome.exit_code, kExitOk) << r.err;
+  EXPECT_EQ(r.outcome.status, io::RunStatus::ok);
+  EXPECT_TRUE(r.err.empty()) << r.err;
+
+  const nlohmann::json run = read_json(out_dir / "run.json");
+  EXPECT_EQ(run["status"], "ok");
+  EXPECT_EQ(run["command"], "series");
+  EXPECT_EQ(run["result_type"], kSeriesResultType);
+  EXPECT_EQ(run["case_name"], "sample");
+  EXPECT_EQ(run["error"], "");
+  EXPECT_DOUBLE_EQ(run["case"]["series"]["e0"].get<double>(), 0.7);
+  EXPECT_DOUBLE_EQ(run["case"]["series"]["p0_kpa"].get<double>(), 200.0);  // the override
+  EXPECT_EQ(run["case"]["series"]["rows"].get<long long>(), 5);             // a default
+  EXPECT_EQ(run["overrides"], nlohmann::json::array({"series.p0_kpa=200"}));
+  EXPECT_EQ(run["summary"]["rows"], 5);
+  const double wall = run["wall_time_s"].get<double>();
+  EXPECT_GE(wall, 0.0);
+  EXPECT_LE(wall, elapsed + 1e-3);
+  EXPECT_NEAR(r.outcome.wall_seconds, wall, 1e-3);
+  EXPECT_FALSE(run["end_time"].is_null());
+
+  // The copy of the case carries the override and parses back to the same value.
+  const std::string copy = read_text(out_dir / "case.toml");
+  EXPECT_NE(copy.find("p0_kpa = 200"), std::string::npos) << copy;
+  const auto rows = read_csv(out_dir / "series.csv");
+  ASSERT_EQ(rows.size(), 6u);
+  EXPECT_DOUBLE_EQ(std::stod(rows[1][1]), 200.0);  // p = p0 at t = 0
+  EXPECT_NE(r.out.find("series: ok"), std::string::npos) << r.out;
+}
+
+TEST_F(Runner, MissingCaseFileIsInputErrorAndCreatesNothing) {
+  const RunResult r = run_file(dir / "nope.toml", out_dir);
+  expect_input_error(r, {"nope.toml", "does not exist"});
+  EXPECT_FALSE(fs::exists(out_dir));
+}
+
+TEST_F(Runner, MalformedTomlNamesFileAndLine) {
+  const RunResult r = run("[series]\ne0 = 0.7\np0_kpa = = 3\n");
+  expect_input_error(r, {"sample.toml:3:"});
+  EXPECT_FALSE(fs::exists(out_dir));
+}
+
+TEST_F(Runner, UnknownKeySuggestsTheKnownOne) {
+  const RunResult r = run("[series]\ne0 = 0.7\nrowz = 3\n");
+  expect_input_error(r, {"series.rowz", "did you mean 'rows'"});
+  EXPECT_EQ(read_json(out_dir / "run.json")["status"], "failed");
+  EXPECT_NE(read_json(out_dir / "run.json")["error"].get<std::string>().find("rowz"),
+            std::string::npos);
+}
+
+TEST_F(Runner, WrongTypeNamesKeyAndValue) {
+  const RunResult r = run("[series]\ne0 = \"dense\"\n");
+  expect_input_error(r, {"series.e0", "dense"});
+}
+
+TEST_F(Runner, NegativeVoidRatioNamesKeyValueAndAllowedRange) {
+  const RunResult r = run("[series]\ne0 = -0.5\n");
+  expect_input_error(r, {"sample.toml:2:", "series.e0", "-0.5", "> 0"});
+  EXPECT_FALSE(fs::exists(out_dir / "series.csv.partial"));
+}
+
+TEST_F(Runner, MissingRequiredKeyIsInputError) {
+  const RunResult r = run("[series]\nrows = 3\n");
+  expect_input_error(r, {"series.e0"});
+}
+
+TEST_F(Runner, OutputFolderUnderARegularFileIsInputError) {
+  write_text(dir / "plain-file", "not a folder\n");
+  write_text(case_file, "[series]\ne0 = 0.7\n");
+  const RunResult r = run_file(case_file, dir / "plain-file" / "run1");
+  EXPECT_EQ(r.outcome.exit_code, kExitInputError);
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("is a file"), std::string::npos) << r.err;
+  EXPECT_EQ(read_text(dir / "plain-file"), "not a folder\n");
+}
+
+TEST_F(Runner, OutputFolderThatIsAFileIsInputError) {
+  write_text(dir / "plain-file", "x");
+  write_text(case_file, "[series]\ne0 = 0.7\n");
+  const RunResult r = run_file(case_file, dir / "plain-file");
+  EXPECT_EQ(r.outcome.exit_code, kExitInputError);
+  EXPECT_NE(r.err.find("not a folder"), std::string::npos) << r.err;
+}
+
+TEST_F(Runner, RejectedCaseRemovesTheFoldersItCreated) {
+  const fs::path nested = dir / "a" / "b" / "c";
+  write_text(case_file, "[series]\ne0 = 0.7\np0_kpa = = 3\n");
+  const RunResult r = run_file(case_file, nested);
+  EXPECT_EQ(r.outcome.exit_code, kExitInputError);
+  EXPECT_FALSE(fs::exists(dir / "a"));
+}
+
+TEST_F(Runner, SetOverrideWithUnknownKeyOrBadValueIsInputError) {
+  const RunResult unknown = run("[series]\ne0 = 0.7\n", {"series.p0_kap=50"});
+  expect_input_error(unknown, {"p0_kap", "did you mean 'p0_kpa'"});
+  fs::remove_all(out_dir);
+  const RunResult negative = run("[series]\ne0 = 0.7\n", {"series.p0_kpa=-5"});
+  expect_input_error(negative, {"--set series.p0_kpa=-5", "> 0"});
+}
+
+TEST_F(Runner, ReducedOverridesApplyOnlyOnRequestAndSetWins) {
+  const std::string text = "[series]\ne0 = 0.7\nrows = 8\n[reduced]\nset = [\"series.rows=2\", "
+                           "\"series.p0_kpa=50\"]\n";
+  ASSERT_EQ(run(text).outcome.exit_code, kExitOk);
+  EXPECT_EQ(read_csv(out_dir / "series.csv").size(), 9u);
+
+  const RunResult reduced = run(text, {"series.p0_kpa=70"}, /*reduced=*/true);
+  ASSERT_EQ(reduced.outcome.exit_code, kExitOk) << reduced.err;
+  const auto rows = read_csv(out_dir / "series.csv");
+  EXPECT_EQ(rows.size(), 3u);
+  EXPECT_DOUBLE_EQ(std::stod(rows[1][1]), 70.0);  // --set comes after [reduced]
+  const nlohmann::json run_json = read_json(out_dir / "run.json");
+  EXPECT_EQ(run_json["overrides"],
+            nlohmann::json::array({"series.rows=2", "series.p0_kpa=50", "series.p0_kpa=70"}));
+}
+
+TEST_F(Runner, ReducedEntriesMustBeKeyValueStrings) {
+  const RunResult r = run("[series]\ne0 = 0.7\n[reduced]\nset = [\"series.rows\"]\n", {}, true);
+  expect_input_error(r, {"reduced.set", "key=value"});
+}
+
+TEST_F(Runner, CommandKeyMustMatchTheCommand) {
+  const RunResult ok = run("command = \"series\"\n[series]\ne0 = 0.7\n");
+  EXPECT_EQ(ok.outcome.exit_code, kExitOk) << ok.err;
+  fs::remove_all(out_dir);
+  const RunResult wrong = run("command = \"lab\"\n[series]\ne0 = 0.7\n");
+  expect_input_error(wrong, {"liquefy lab", "liquefy series"});
+}
+
+CaseCommand throwing_command(std::function<void()> body) {
+  CaseCommand c = series_command();
+  c.run = [body](RunContext& context) {
+    context.case_file.root().accept_all();
+    body();
+  };
+  return c;
+}
+
+TEST_F(Runner, HandlerExceptionsAreReportedNeverEscape) {
+  write_text(case_file, "[series]\ne0 = 0.7\n");
+  struct Case {
+    std::function<void()> body;
+    int exit_code;
+    std::string message;
+  };
+  const std::vector<Case> cases{
+      {[] { throw Error(ErrorKind::numerical, "integration diverged"); }, 1, "integration diverged"},
+      {[] { throw std::runtime_error("plain failure"); }, 1, "plain failure"},
+      {[] { throw std::bad_alloc(); }, 1, "out of memory"},
+      {[] { throw 42; }, 1, "unknown error"},
+      {[] { throw input_error("bad initial state"); }, 2, "bad initial state"},
+  };
+  for (const Case& c : cases) {
+    const RunResult r = run_file(case_file, out_dir, {}, false, throwing_command(c.body));
+    EXPECT_EQ(r.outcome.exit_code, c.exit_code) << c.message;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    const nlohmann::json run = read_json(out_dir / "run.json");
+    EXPECT_EQ(run["status"], "failed");
+    EXPECT_NE(run["error"].get<std::string>().find(c.message), std::string::npos);
+  }
+}
+
+TEST_F(Runner, CancellationDuringTheHandlerIsInterrupted) {
+  write_text(case_file, "[series]\ne0 = 0.7\nrows = 3\n");
+  CaseCommand c = series_command();
+  const auto inner = c.run;
+  c.run = [inner](RunContext& context) {
+    cancel::request();
+    inner(context);
+  };
+  const RunResult r = run_file(case_file, out_dir, {}, false, c);
+  cancel::reset();
+  EXPECT_EQ(r.outcome.exit_code, kExitInterrupted);
+  EXPECT_EQ(read_json(out_dir / "run.json")["status"], "interrupted");
+  EXPECT_EQ(read_csv(out_dir / "series.csv").size(), 1u);  // header only, finalized
+}
+
+TEST_F(Runner, QuietPrintsNothingOnSuccess) {
+  write_text(case_file, "[series]\ne0 = 0.7\n");
+  std::ostringstream out;
+  std::ostringstream err;
+  const auto outcome = run_case(series_command(),
+                                CaseRunRequest{.case_file = case_file, .out_dir = out_dir, .quiet = true},
+                                out, err);
+  EXPECT_EQ(outcome.exit_code, kExitOk);
+  EXPECT_TRUE(out.str().empty()) << out.str();
+  EXPECT_TRUE(err.str().empty()) << err.str();
+}
+
+TEST(RunnerPaths, DefaultOutputFolderIsRunsCaseTimestamp) {
+  const auto when = std::chrono::sys_days{std::chrono::year{2026} / 3 / 4} + std::chrono::hours{5} +
+                    std::chrono::minutes{6} + std::chrono::seconds{7};
+  EXPECT_EQ(timestamp_for_path(when), "20260304-050607");
+  const fs::path p = default_out_dir("triaxial", std::chrono::system_clock::now());
+  EXPECT_TRUE(std::regex_match(p.string(), std::regex(R"(runs/triaxial-\d{8}-\d{6}(-\d+)?)")))
+      << p;
+}
+
+TEST(Registry, CommandsAreSortedAndFoundByName) {
+  register_case_command(CaseCommand{.name = "zz-test", .description = "", .result_type = "", .run = {}});
+  register_case_command(CaseCommand{.name = "aa-test", .description = "", .result_type = "", .run = {}});
+  const auto& commands = case_commands();
+  EXPECT_TRUE(std::is_sorted(commands.begin(), commands.end(),
+                             [](const CaseCommand& a, const CaseCommand& b) { return a.name < b.name; }));
+  ASSERT_NE(find_case_command("zz-test"), nullptr);
+  EXPECT_EQ(find_case_command("zz-test")->name, "zz-test");
+  EXPECT_EQ(find_case_command("missing"), nullptr);
+}
+
+TEST(Registry, CaseFileCommandFromFolderOrCommandKey) {
+  static const Registrar registrar{series_command()};
+  TempDir dir;
+  fs::create_directories(dir / "series");
+  fs::create_directories(dir / "other");
+  write_text(dir / "series" / "a.toml", "[series]\ne0 = 0.7\n");
+  write_text(dir / "other" / "b.toml", "command = \"series\"\n");
+  write_text(dir / "other" / "c.toml", "x = 1\n");
+  write_text(dir / "other" / "d.toml", "command = \"serie\"\n");
+  EXPECT_EQ(command_for_case_file(dir / "series" / "a.toml").name, "series");
+  EXPECT_EQ(command_for_case_file(dir / "other" / "b.toml").name, "series");
+  try {
+    (void)command_for_case_file(dir / "other" / "c.toml");
+    ADD_FAILURE() << "folder 'other' names no command";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::input);
+    EXPECT_NE(std::string(e.what()).find("'other'"), std::string::npos) << e.what();
+  }
+  try {
+    (void)command_for_case_file(dir / "other" / "d.toml");
+    ADD_FAILURE() << "'serie' is no command";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean 'series'"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace liquefy::app::testing
+
+namespace liquefy::app::testing {
+namespace {
+
+class Checks : public Runner {};
+
+TEST_F(Checks, PassingChecksWriteChecksJsonAndExitZero) {
+  // p(t) = p0 (1 + 0.1 sin t): the last of 5 rows is at t = 0.4.
+  const double final_p = 100.0 * (1.0 + 0.1 * std::sin(0.4));
+  const RunResult r = run(fmt_case(
+      "[[check]]\nname = \"final p in range\"\nquantity = \"final.p_kpa\"\nmin = 103\nmax = 104.5\n"
+      "[[check]]\nname = \"final p exact\"\nquantity = \"final.p_kpa\"\nvalue = " +
+      std::to_string(final_p) + "\nrel_tol = 1e-6\n"));
+  ASSERT_EQ(r.outcome.exit_code, kExitOk) << r.err;
+  EXPECT_EQ(r.outcome.checks_passed, 2);
+  const nlohmann::json checks = read_json(out_dir / "checks.json");
+  EXPECT_EQ(checks["passed"], 2);
+  EXPECT_EQ(checks["failed"], 0);
+  ASSERT_EQ(checks["checks"].size(), 2u);
+  EXPECT_EQ(checks["checks"][0]["name"], "final p in range");
+  EXPECT_NEAR(checks["checks"][0]["measured"].get<double>(), final_p, 1e-6);
+  const nlohmann::json run_json = read_json(out_dir / "run.json");
+  EXPECT_EQ(run_json["status"], "ok");
+  EXPECT_EQ(run_json["summary"]["checks"]["passed"], 2);
+  EXPECT_EQ(run_json["summary"]["rows"], 5);  // the handler's own summary is kept
+  EXPECT_NE(r.out.find("checks: 2 passed, 0 failed"), std::string::npos) << r.out;
+}
+
+TEST_F(Checks, FailedOrUnreachedCheckExitsThree) {
+  const RunResult r = run(fmt_case(
+      "[[check]]\nname = \"too high\"\nquantity = \"final.p_kpa\"\nmin = 200\n"
+      "[[check]]\nname = \"never reached\"\nquantity = \"stage.0.cycles_to_liquefaction\"\nmin = 1\n"));
+  EXPECT_EQ(r.outcome.exit_code, kExitChecksFailed) << r.err;
+  EXPECT_EQ(r.outcome.checks_failed, 2);
+  EXPECT_NE(r.err.find("check failed: too high"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("check failed: never reached"), std::string::npos) << r.err;
+  const nlohmann::json checks = read_json(out_dir / "checks.json");
+  EXPECT_EQ(checks["failed"], 2);
+  EXPECT_FALSE(checks["checks"][1]["passed"].get<bool>());
+  const nlohmann::json run_json = read_json(out_dir / "run.json");
+  EXPECT_EQ(run_json["summary"]["checks"]["failed"], 2);
+  EXPECT_EQ(run_json["error"], "2 of 2 checks failed");
+}
+
+TEST_F(Checks, CurveCheckAgainstReferenceColumns) {
+  std::string good = "time_s,p_kpa\n";
+  std::string shifted = "time_s,p_kpa\n";
+  for (int i = 0; i < 5; ++i) {
+    const double t = 0.1 * i;
+    good += std::to_string(t) + "," + std::to_string(100.0 * (1.0 + 0.1 * std::sin(t))) + "\n";
+    shifted += std::to_string(t) + "," + std::to_string(130.0) + "\n";
+  }
+  write_text(dir / "good.csv", good);
+  write_text(dir / "shifted.csv", shifted);
+  auto curve = [](const std::string& reference) {
+    return "[[check]]\nname = \"curve\"\nkind = \"curve\"\nresults = \"series.csv\"\nx = \"time_s\"\n"
+           "y = \"p_kpa\"\nreference = \"" + reference + "\"\nrel_tol = 0.01\n";
+  };
+  EXPECT_EQ(run(fmt_case(curve("good.csv"))).outcome.exit_code, kExitOk);
+  EXPECT_EQ(run(fmt_case(curve("shifted.csv"))).outcome.exit_code, kExitChecksFailed);
+}
+
+TEST_F(Checks, MalformedCheckIsInputErrorBeforeAnyComputation) {
+  const RunResult r = run(fmt_case("[[check]]\nname = \"x\"\nquantity = \"final.p_kpa\"\nmin = 1\nmaxx = 3\n"));
+  expect_input_error(r, {"check.0.maxx", "did you mean"});
+  EXPECT_FALSE(fs::exists(out_dir));
+}
+
+TEST_F(Checks, FullOnlyChecksAreSkippedInReducedRuns) {
+  const std::string text = fmt_case(
+      "[reduced]\nset = [\"series.rows=2\"]\n"
+      "[[check]]\nname = \"full\"\nquantity = \"final.p_kpa\"\nmin = 1000\nfull_only = true\n");
+  const RunResult reduced = run(text, {}, /*reduced=*/true);
+  EXPECT_EQ(reduced.outcome.exit_code, kExitOk) << reduced.err;
+  EXPECT_EQ(reduced.outcome.checks_skipped, 1);
+  EXPECT_EQ(run(text).outcome.exit_code, kExitChecksFailed);
+}
+
+}  // namespace
+}  // namespace liquefy::app::testing
