@@ -1,0 +1,707 @@
+#include "continuum/model.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <ostream>
+#include <type_traits>
+
+#include "core/cancel.hpp"
+#include "core/error.hpp"
+
+namespace liquefy::continuum {
+
+namespace {
+// Below this many zones (nodes) a parallel region costs more than the loop it splits.
+constexpr int kParallelMinimum = 128;
+}  // namespace
+
+Sym3 material_strain(const InPlane& e) {
+  Sym3 m = Sym3::Zero();
+  m(0, 0) = -e.xx;
+  m(2, 2) = -e.zz;
+  m(0, 2) = m(2, 0) = -e.xz;
+  return m;
+}
+
+InPlane solver_stress(const Sym3& s) { return {-s(0, 0), -s(2, 2), -0.5 * (s(0, 2) + s(2, 0))}; }
+
+Model::Model(Grid grid) : grid_(std::move(grid)) {
+  grid_.validate();
+  const auto nz = grid_.zones.size();
+  const auto nn = grid_.nodes.size();
+  geometry_.resize(nz);
+  zones_.resize(nz);
+  for (std::size_t z = 0; z < nz; ++z) {
+    std::array<Point2, 4> p;
+    for (int k = 0; k < 4; ++k) p[k] = grid_.nodes[grid_.zones[z][k]];
+    geometry_[z] = quad_geometry(p);
+  }
+  node_zones_.resize(nn);
+  for (std::size_t z = 0; z < nz; ++z) {
+    for (int k = 0; k < 4; ++k) node_zones_[grid_.zones[z][k]].push_back({static_cast<int>(z), k});
+  }
+  displacement_.assign(nn, {0.0, 0.0});
+  velocity_.assign(nn, {0.0, 0.0});
+  acceleration_.assign(nn, {0.0, 0.0});
+  gravity_force_.assign(nn, {0.0, 0.0});
+  traction_force_.assign(nn, {0.0, 0.0});
+  mass_.assign(nn, 0.0);
+  bc_.resize(nn);
+  pore_pressure_.assign(nn, 0.0);
+  reference_pore_pressure_.assign(nn, 0.0);
+  storage_.assign(nn, 0.0);
+  pressure_fixed_.assign(nn, 0);
+  node_active_.assign(nn, 0);
+  unbalanced_.assign(nn, 0.0);
+  zone_force_.resize(nz);
+  zone_fluid_.resize(nz);
+  pressure_force_.resize(nz);
+  zone_pore_pressure_.assign(nz, 0.0);
+}
+
+std::vector<int> Model::zones_of(const std::string& group) const { return grid_.zone_group(group); }
+std::vector<int> Model::nodes_of(const std::string& group) const { return grid_.node_group(group); }
+
+void Model::set_material(const std::string& group, const material::MaterialModel& model, double void_ratio,
+                         const Sym3& stress) {
+  for (int z : zones_of(group)) {
+    Zone& zone = zones_[z];
+    zone.model = model;
+    for (auto& s : zone.state) s = material::initial_state(model, stress, void_ratio);
+    zone.has_material = true;
+  }
+  dirty_ = true;
+}
+
+void Model::switch_material(const std::string& group, const material::MaterialModel& model, double void_ratio) {
+  for (int z : zones_of(group)) {
+    Zone& zone = zones_[z];
+    for (auto& s : zone.state) {
+      const double e = void_ratio > 0 ? void_ratio : material::void_ratio(s);
+      s = material::initial_state(model, material::stress(s), e);
+    }
+    zone.model = model;
+    zone.has_material = true;
+  }
+  dirty_ = true;
+}
+
+void Model::set_density(const std::string& group, double density) {
+  if (!(density > 0)) {
+    throw input_error("density must be positive", {.key = "density", .value = fmt::format("{}", density), .allowed = "> 0"});
+  }
+  for (int z : zones_of(group)) zones_[z].density = density;
+  dirty_ = true;
+}
+
+void Model::set_permeability(const std::string& group, double k) {
+  if (!(k > 0) || !std::isfinite(k)) {
+    throw input_error(fmt::format("permeability of zone group '{}' must be positive", group),
+                      {.key = "permeability", .value = fmt::format("{}", k), .allowed = "> 0 m/s"});
+  }
+  for (int z : zones_of(group)) zones_[z].permeability = k;
+}
+
+void Model::set_active(const std::string& group, bool active) {
+  for (int z : zones_of(group)) zones_[z].active = active;
+  dirty_ = true;
+}
+
+void Model::fix(const std::string& group, Axis axis) {
+  for (int n : nodes_of(group)) {
+    DofBc& bc = bc_[n][static_cast<int>(axis)];
+    if (bc.history) {
+      throw input_error(fmt::format("node {} of group '{}' has a prescribed velocity in {} and cannot also be fixed", n,
+                                    group, axis == Axis::x ? "x" : "z"),
+                        {.key = "boundary.fix", .value = group});
+    }
+    bc.fixed = true;
+  }
+}
+
+void Model::free(const std::string& group, Axis axis) {
+  for (int n : nodes_of(group)) bc_[n][static_cast<int>(axis)].fixed = false;
+}
+
+void Model::prescribe_velocity(const std::string& group, Axis axis, std::shared_ptr<const TimeSeries> history,
+                               double scale) {
+  for (int n : nodes_of(group)) {
+    DofBc& bc = bc_[n][static_cast<int>(axis)];
+    if (bc.fixed) {
+      throw input_error(fmt::format("node {} of group '{}' is fixed in {} and cannot also follow a velocity history",
+                                    n, group, axis == Axis::x ? "x" : "z"),
+                        {.key = "boundary.velocity", .value = group});
+    }
+    bc.history = history;
+    bc.scale = scale;
+  }
+}
+
+void Model::clear_prescribed_velocity(const std::string& group, Axis axis) {
+  for (int n : nodes_of(group)) bc_[n][static_cast<int>(axis)].history.reset();
+}
+
+void Model::set_normal_pressure(const std::string& group, const std::function<double(Point2)>& pressure) {
+  const auto& members = nodes_of(group);
+  std::vector<char> in(grid_.nodes.size(), 0);
+  for (int n : members) in[n] = 1;
+  // An edge on the boundary belongs to exactly one zone; CCW order makes (dz, −dx) outward.
+  std::map<std::pair<int, int>, int> edge_count;
+  for (const auto& c : grid_.zones) {
+    for (int k = 0; k < 4; ++k) ++edge_count[std::minmax(c[k], c[(k + 1) % 4])];
+  }
+  for (const auto& c : grid_.zones) {
+    for (int k = 0; k < 4; ++k) {
+      const int a = c[k], b = c[(k + 1) % 4];
+      if (!in[a] || !in[b] || edge_count[std::minmax(a, b)] != 1) continue;
+      const Point2 pa = grid_.nodes[a], pb = grid_.nodes[b];
+      const double dx = pb.x - pa.x, dz = pb.z - pa.z;
+      const double qa = pressure(pa), qb = pressure(pb);
+      // Linear pressure along the edge: consistent nodal shares L(2q_a + q_b)/6, L(q_a + 2q_b)/6;
+      // the outward normal times L is (dz, −dx), and pressure pushes inward.
+      const double sa = (2 * qa + qb) / 6.0, sb = (qa + 2 * qb) / 6.0;
+      traction_force_[a][0] -= sa * dz;
+      traction_force_[a][1] += sa * dx;
+      traction_force_[b][0] -= sb * dz;
+      traction_force_[b][1] += sb * dx;
+    }
+  }
+}
+
+void Model::clear_normal_pressure() { traction_force_.assign(grid_.nodes.size(), {0.0, 0.0}); }
+
+void Model::enable_fluid(const FluidProperties& fluid) {
+  if (!(fluid.water_bulk_modulus > 0) || !(fluid.water_unit_weight > 0)) {
+    throw input_error("fluid bulk modulus and unit weight must be positive",
+                      {.key = "fluid", .value = fmt::format("K_w={} gamma_w={}", fluid.water_bulk_modulus, fluid.water_unit_weight)});
+  }
+  fluid_ = fluid;
+  fluid_enabled_ = true;
+  dirty_ = true;
+}
+
+void Model::fix_pore_pressure(const std::string& group, const std::function<double(Point2)>& pressure) {
+  for (int n : nodes_of(group)) {
+    pressure_fixed_[n] = 1;
+    pore_pressure_[n] = pressure(grid_.nodes[n]);
+  }
+  dirty_ = true;
+}
+
+void Model::free_pore_pressure(const std::string& group) {
+  for (int n : nodes_of(group)) pressure_fixed_[n] = 0;
+}
+
+void Model::initialize_hydrostatic(double water_level) {
+  for (std::size_t n = 0; n < grid_.nodes.size(); ++n) {
+    pore_pressure_[n] = std::max(0.0, fluid_.water_density() * gravity_ * (water_level - grid_.nodes[n].z));
+  }
+  dirty_ = true;
+}
+
+void Model::set_reference_state() {
+  reference_pore_pressure_ = pore_pressure_;
+  for (std::size_t z = 0; z < zones_.size(); ++z) {
+    zones_[z].reference_vertical_stress = effective_stress(static_cast<int>(z))(2, 2);
+    zones_[z].strain = {};
+  }
+}
+
+void Model::reset_displacements() {
+  for (auto& d : displacement_) d = {0.0, 0.0};
+}
+
+double Model::zone_porosity(int z) const {
+  double e = 0.0;
+  for (const auto& s : zones_[z].state) e += 0.25 * material::void_ratio(s);
+  return e / (1.0 + e);
+}
+
+double Model::zone_constrained_modulus(int z) const {
+  const Zone& zone = zones_[z];
+  double m = 0.0;
+  material::IntegrationOptions opt = integration_;
+  opt.tangent = material::TangentKind::elastic;
+  for (const auto& s : zone.state) {
+    const auto r = material::update(zone.model, s, Sym3::Zero(), opt);
+    m = std::max({m, r.tangent(0, 0), r.tangent(2, 2)});
+  }
+  return m;
+}
+
+void Model::assemble() {
+  const auto nn = grid_.nodes.size();
+  std::fill(node_active_.begin(), node_active_.end(), 0);
+  gravity_force_.assign(nn, {0.0, 0.0});
+  storage_.assign(nn, 0.0);
+  for (std::size_t z = 0; z < zones_.size(); ++z) {
+    const Zone& zone = zones_[z];
+    if (!zone.active) continue;
+    if (!zone.has_material || !(zone.density > 0)) {
+      throw input_error(fmt::format("active zone {} has no material or density", z),
+                        {.key = "zone", .value = std::to_string(z), .allowed = "a material and a density > 0"});
+    }
+    const double porosity = fluid_enabled_ ? zone_porosity(static_cast<int>(z)) : 0.0;
+    for (int k = 0; k < 4; ++k) {
+      const int n = grid_.zones[z][k];
+      node_active_[n] = 1;
+      gravity_force_[n][1] -= zone.density * geometry_[z].corner_area[k] * gravity_;
+      if (fluid_enabled_) storage_[n] += 0.25 * porosity / fluid_.water_bulk_modulus * geometry_[z].area;
+    }
+  }
+  for (std::size_t z = 0; z < zones_.size(); ++z) {
+    const QuadGeometry& g = geometry_[z];
+    pressure_force_[z] = {};
+    for (int t = 0; t < 4; ++t) {
+      for (int k = 0; k < 3; ++k) {
+        pressure_force_[z][kTriangleCorners[t][k]][0] += 0.5 * g.triangle_area[t] * g.gradient[t][k][0];
+        pressure_force_[z][kTriangleCorners[t][k]][1] += 0.5 * g.triangle_area[t] * g.gradient[t][k][1];
+      }
+    }
+    double u = 0.0;
+    for (int n : grid_.zones[z]) u += 0.25 * pore_pressure_[n];
+    zone_pore_pressure_[z] = u;
+  }
+  dirty_ = false;
+}
+
+TimestepInfo Model::timestep_info(const DynamicOptions& options) {
+  if (dirty_) assemble();
+  TimestepInfo info;
+  info.mechanical = std::numeric_limits<double>::infinity();
+  info.fluid = std::numeric_limits<double>::infinity();
+  for (std::size_t z = 0; z < zones_.size(); ++z) {
+    if (!zones_[z].active) continue;
+    double modulus = zone_constrained_modulus(static_cast<int>(z));
+    if (fluid_enabled_) modulus += fluid_.water_bulk_modulus / zone_porosity(static_cast<int>(z));
+    const double cp = std::sqrt(modulus / zones_[z].density);
+    info.mechanical = std::min(info.mechanical, geometry_[z].area / (cp * geometry_[z].max_diagonal));
+  }
+  if (fluid_enabled_ && flow_) {
+    // Gershgorin bound on the conductance matrix: forward Euler stays stable while
+    // Δt ≤ 2 S_n / Σ_m |H_nm| at every free node.
+    std::vector<double> row(grid_.nodes.size(), 0.0);
+    for (std::size_t z = 0; z < zones_.size(); ++z) {
+      if (!zones_[z].active) continue;
+      const double mobility = zones_[z].permeability / fluid_.water_unit_weight;
+      const QuadGeometry& g = geometry_[z];
+      for (int t = 0; t < 4; ++t) {
+        double sum = 0.0;
+        for (int k = 0; k < 3; ++k) sum += std::hypot(g.gradient[t][k][0], g.gradient[t][k][1]);
+        for (int k = 0; k < 3; ++k) {
+          row[grid_.zones[z][kTriangleCorners[t][k]]] +=
+              0.5 * g.triangle_area[t] * mobility * std::hypot(g.gradient[t][k][0], g.gradient[t][k][1]) * sum;
+        }
+      }
+    }
+    for (std::size_t n = 0; n < row.size(); ++n) {
+      if (row[n] > 0 && !pressure_fixed_[n]) info.fluid = std::min(info.fluid, 2.0 * storage_[n] / row[n]);
+    }
+  }
+  // Stiffness-proportional damping lowers the limit: Δt ≤ (2/ω_max)(√(1+λ²) − λ), λ = βω_max/2.
+  const double omega = 2.0 * std::numbers::pi * options.rayleigh_frequency;
+  const double beta = options.rayleigh_xi / omega;
+  const double omega_max = 2.0 / info.mechanical;
+  const double lambda = 0.5 * beta * omega_max;
+  info.rayleigh_factor = std::sqrt(1.0 + lambda * lambda) - lambda;
+  info.chosen = options.safety_factor * std::min(info.mechanical * info.rayleigh_factor, info.fluid);
+  return info;
+}
+
+void Model::prepare_dynamic(const DynamicOptions& options) {
+  const TimestepInfo info = timestep_info(options);
+  if (options.timestep > 0) {
+    const double limit = info.chosen / options.safety_factor;
+    if (options.timestep > limit) {
+      throw input_error(fmt::format("time step {:.4g} s is above the stable limit {:.4g} s", options.timestep, limit),
+                        {.key = "dynamic.timestep", .value = fmt::format("{}", options.timestep),
+                         .allowed = fmt::format("<= {:.4g}", limit)});
+    }
+    dt_ = options.timestep;
+  } else {
+    dt_ = info.chosen;
+  }
+  const double omega = 2.0 * std::numbers::pi * options.rayleigh_frequency;
+  rayleigh_alpha_ = options.rayleigh_xi * omega;
+  rayleigh_beta_ = options.rayleigh_xi / omega;
+  dynamic_local_damping_ = options.local_damping;
+  mass_.assign(grid_.nodes.size(), 0.0);
+  for (std::size_t z = 0; z < zones_.size(); ++z) {
+    if (!zones_[z].active) continue;
+    for (int k = 0; k < 4; ++k) mass_[grid_.zones[z][k]] += zones_[z].density * geometry_[z].corner_area[k];
+  }
+  dynamic_masses_ = true;
+}
+
+[[noreturn]] void Model::material_failure(int z, int t, const material::MaterialUpdate& result) const {
+  const Sym3 s = material::stress(zones_[z].state[t]);
+  throw Error(ErrorKind::numerical,
+              fmt::format("material update failed in zone {} (triangle {}, model {}) during {} at t = {:.6g} s, step {}: "
+                          "stress xx={:.6g} yy={:.6g} zz={:.6g} xz={:.6g} Pa, e={:.4f}, substeps {}",
+                          z, t, material::model_name(zones_[z].model), stage_name_, time_, steps_, s(0, 0), s(1, 1),
+                          s(2, 2), s(0, 2), material::void_ratio(zones_[z].state[t]), result.info.substeps),
+              {.key = fmt::format("zone.{}", z)});
+}
+
+void Model::zone_pass(double dt, bool dynamic, bool update_fluid) {
+  const int nz = zone_count();
+  const double mobility_scale = fluid_enabled_ ? 1.0 / fluid_.water_unit_weight : 0.0;
+  const bool rayleigh = dynamic && rayleigh_beta_ > 0;
+  const double water_weight = fluid_.water_density() * gravity_;  // ρ_w g of the model's gravity
+#pragma omp parallel for schedule(static) if (nz >= kParallelMinimum)
+  for (int z = 0; z < nz; ++z) {
+    Zone& zone = zones_[z];
+    auto& force = zone_force_[z];
+    auto& fluid = zone_fluid_[z];
+    if (!zone.active) {
+      force = {};
+      fluid = {};
+      continue;
+    }
+    const auto& c = grid_.zones[z];
+    const QuadGeometry& g = geometry_[z];
+    std::array<std::array<double, 2>, 4> v;
+    for (int k = 0; k < 4; ++k) v[k] = velocity_[c[k]];
+    std::array<InPlane, 4> strain;
+    std::array<double, 4> volumetric;
+    mixed_strain_increments(g, v, dt, strain, volumetric);
+
+    std::array<InPlane, 4> stress;
+    for (int t = 0; t < 4; ++t) {
+      const InPlane before = solver_stress(material::stress(zone.state[t]));
+      const bool moving = strain[t].xx != 0.0 || strain[t].zz != 0.0 || strain[t].xz != 0.0;
+      if (moving) {
+        auto result = material::update(zone.model, zone.state[t], material_strain(strain[t]), integration_);
+        if (result.info.status == material::Status::failed) material_failure(z, t, result);
+        zone.state[t] = std::move(result.state);
+      }
+      stress[t] = solver_stress(material::stress(zone.state[t]));
+      zone.stress_increment[t] = {stress[t].xx - before.xx, stress[t].zz - before.zz, stress[t].xz - before.xz};
+    }
+    for (int overlay = 0; overlay < 2; ++overlay) {
+      const double a1 = g.triangle_area[2 * overlay], a2 = g.triangle_area[2 * overlay + 1], w = 0.5 / (a1 + a2);
+      const InPlane& e1 = strain[2 * overlay];
+      const InPlane& e2 = strain[2 * overlay + 1];
+      zone.strain.xx += w * (a1 * e1.xx + a2 * e2.xx);
+      zone.strain.zz += w * (a1 * e1.zz + a2 * e2.zz);
+      zone.strain.xz += w * (a1 * e1.xz + a2 * e2.xz);
+    }
+
+    std::array<InPlane, 4> total;
+    for (int t = 0; t < 4; ++t) {
+      total[t] = stress[t];
+      if (rayleigh) {
+        // Stiffness-proportional Rayleigh part: β times the effective stress rate.
+        const double f = rayleigh_beta_ / dt;
+        total[t].xx += f * zone.stress_increment[t].xx;
+        total[t].zz += f * zone.stress_increment[t].zz;
+        total[t].xz += f * zone.stress_increment[t].xz;
+      }
+    }
+    mixed_nodal_forces(g, total, force);
+
+    fluid = {0.0, 0.0, 0.0, 0.0};
+    if (update_fluid) {
+      const double mobility = zone.permeability * mobility_scale;
+      for (int t = 0; t < 4; ++t) {
+        const auto& tc = kTriangleCorners[t];
+        const double w = 0.5 * g.triangle_area[t];
+        double gx = 0.0, gz = 0.0;
+        if (flow_) {
+          for (int k = 0; k < 3; ++k) {
+            gx += pore_pressure_[c[tc[k]]] * g.gradient[t][k][0];
+            gz += pore_pressure_[c[tc[k]]] * g.gradient[t][k][1];
+          }
+        }
+        // Darcy q = −(k/γ_w)(∇u + ρ_w g e_z) with z up; inflow to node n is ∫ ∇N_n · q.
+        const double qx = -mobility * gx;
+        const double qz = flow_ ? -mobility * (gz + water_weight) : 0.0;
+        for (int k = 0; k < 3; ++k) {
+          const double inflow = w * (g.gradient[t][k][0] * qx + g.gradient[t][k][1] * qz) * dt;
+          fluid[tc[k]] += inflow;
+        }
+      }
+      // The volume change goes to the corners in quarters, the transpose of the zone-mean
+      // pore pressure that loads them: the coupling stays symmetric (and stable).
+      double volume_change = 0.0;
+      for (int t = 0; t < 4; ++t) volume_change += 0.5 * g.triangle_area[t] * volumetric[t];
+      for (int k = 0; k < 4; ++k) fluid[k] -= 0.25 * volume_change;
+    }
+  }
+}
+
+void Model::fluid_pass() {
+  const int nn = node_count();
+#pragma omp parallel for schedule(static) if (nn >= kParallelMinimum)
+  for (int n = 0; n < nn; ++n) {
+    if (!node_active_[n] || pressure_fixed_[n] || !(storage_[n] > 0)) continue;
+    double change = 0.0;
+    for (const auto& [z, k] : node_zones_[n]) change += zone_fluid_[z][k];
+    pore_pressure_[n] += change / storage_[n];
+  }
+  const int nz = zone_count();
+#pragma omp parallel for schedule(static) if (nz >= kParallelMinimum)
+  for (int z = 0; z < nz; ++z) {
+    double u = 0.0;
+    for (int n : grid_.zones[z]) u += 0.25 * pore_pressure_[n];
+    zone_pore_pressure_[z] = u;
+  }
+}
+
+void Model::node_pass(double dt, bool dynamic, double local_damping) {
+  const int nn = node_count();
+  const double t_half = time_ + 0.5 * dt;
+#pragma omp parallel for schedule(static) if (nn >= kParallelMinimum)
+  for (int n = 0; n < nn; ++n) {
+    if (!node_active_[n]) continue;
+    std::array<double, 2> f = {gravity_force_[n][0] + traction_force_[n][0], gravity_force_[n][1] + traction_force_[n][1]};
+    for (const auto& [z, k] : node_zones_[n]) {
+      f[0] += zone_force_[z][k][0];
+      f[1] += zone_force_[z][k][1];
+    }
+    if (fluid_enabled_) {
+      // Total stress σ' − u I with the zone-mean u: its part of −½ Σ A_t σ ∇N is u·(½ Σ A_t ∇N).
+      for (const auto& [z, k] : node_zones_[n]) {
+        f[0] += zone_pore_pressure_[z] * pressure_force_[z][k][0];
+        f[1] += zone_pore_pressure_[z] * pressure_force_[z][k][1];
+      }
+    }
+    for (int d = 0; d < 2; ++d) {
+      const DofBc& bc = bc_[n][d];
+      const double v_old = velocity_[n][d];
+      double v_new;
+      if (bc.fixed) {
+        v_new = 0.0;
+        f[d] = 0.0;
+      } else if (bc.history) {
+        v_new = bc.scale * bc.history->at(t_half);
+        f[d] = 0.0;
+      } else {
+        double fd = f[d];
+        if (local_damping > 0 && v_old != 0.0) fd -= local_damping * std::abs(fd) * (v_old > 0 ? 1.0 : -1.0);
+        if (dynamic && rayleigh_alpha_ > 0) {
+          const double h = 0.5 * rayleigh_alpha_ * dt;
+          v_new = (v_old * (1.0 - h) + dt * fd / mass_[n]) / (1.0 + h);
+        } else {
+          v_new = v_old + dt * fd / mass_[n];
+        }
+      }
+      acceleration_[n][d] = (v_new - v_old) / dt;
+      velocity_[n][d] = v_new;
+      displacement_[n][d] += dt * v_new;
+    }
+    unbalanced_[n] = std::hypot(f[0], f[1]);
+  }
+}
+
+StaticResult Model::solve_static(const StaticOptions& options) {
+  if (dirty_) assemble();
+  // Density scaling: with Δt = 1 each zone gets the mass that puts it at the stability limit
+  // divided by the safety factor: ρ' = M (d_max / A)² / s².
+  mass_.assign(grid_.nodes.size(), 0.0);
+  for (std::size_t z = 0; z < zones_.size(); ++z) {
+    if (!zones_[z].active) continue;
+    const double scaled = zone_constrained_modulus(static_cast<int>(z)) *
+                          std::pow(geometry_[z].max_diagonal / (geometry_[z].area * options.safety_factor), 2);
+    for (int k = 0; k < 4; ++k) mass_[grid_.zones[z][k]] += scaled * geometry_[z].corner_area[k];
+  }
+  dynamic_masses_ = false;
+  for (std::size_t n = 0; n < velocity_.size(); ++n) velocity_[n] = {0.0, 0.0};
+  double reference_force = 0.0;
+  int active = 0;
+  for (std::size_t n = 0; n < grid_.nodes.size(); ++n) {
+    if (!node_active_[n]) continue;
+    reference_force += std::hypot(gravity_force_[n][0] + traction_force_[n][0], gravity_force_[n][1] + traction_force_[n][1]);
+    ++active;
+  }
+  reference_force = active > 0 ? reference_force / active : 0.0;
+  StaticResult result;
+  for (long step = 0; step < options.max_steps; ++step) {
+    if (cancel::requested()) {
+      result.interrupted = true;
+      break;
+    }
+    zone_pass(1.0, false, false);
+    node_pass(1.0, false, options.local_damping);
+    ++result.steps;
+    if (step % 10 == 9 || step + 1 == options.max_steps) {
+      double worst = 0.0, internal = 0.0;
+      for (int n = 0; n < node_count(); ++n) {
+        if (!node_active_[n]) continue;
+        worst = std::max(worst, unbalanced_[n]);
+        for (const auto& [z, k] : node_zones_[n]) internal += std::hypot(zone_force_[z][k][0], zone_force_[z][k][1]);
+      }
+      // Average applied force: the external loads, or the zone forces when there are none
+      // (a problem loaded only by prescribed velocities).
+      const double denominator = reference_force > 0 ? reference_force : internal / std::max(active, 1);
+      ratio_ = denominator > 0 ? worst / denominator : 0.0;
+      if (ratio_ < options.ratio_limit && step > 10) {
+        result.converged = true;
+        break;
+      }
+    }
+  }
+  for (std::size_t n = 0; n < velocity_.size(); ++n) velocity_[n] = {0.0, 0.0};
+  result.ratio = ratio_;
+  return result;
+}
+
+void Model::dynamic_step() {
+  if (dirty_) assemble();
+  const bool fluid = fluid_enabled_;
+  zone_pass(dt_, true, fluid);
+  if (fluid) fluid_pass();
+  node_pass(dt_, true, dynamic_local_damping_);
+  time_ += dt_;
+  ++steps_;
+}
+
+bool Model::run_dynamic(double duration, const DynamicOptions& options, const std::function<void()>& on_step) {
+  prepare_dynamic(options);
+  const long count = static_cast<long>(std::ceil(duration / dt_ - 1e-9));
+  for (long i = 0; i < count; ++i) {
+    if (cancel::requested()) return false;
+    dynamic_step();
+    if (on_step) on_step();
+  }
+  return true;
+}
+
+double Model::excess_pore_pressure(int node) const { return pore_pressure_[node] - reference_pore_pressure_[node]; }
+
+double Model::pore_pressure_ratio(int node) const {
+  double sigma_v0 = 0.0;
+  int count = 0;
+  for (const auto& [z, k] : node_zones_[node]) {
+    if (!zones_[z].active) continue;
+    sigma_v0 += zones_[z].reference_vertical_stress;
+    ++count;
+  }
+  sigma_v0 = count > 0 ? sigma_v0 / count : 0.0;
+  return sigma_v0 > 0 ? excess_pore_pressure(node) / sigma_v0 : 0.0;
+}
+
+Sym3 Model::effective_stress(int z) const {
+  const Zone& zone = zones_[z];
+  const QuadGeometry& g = geometry_[z];
+  Sym3 s = Sym3::Zero();
+  for (int overlay = 0; overlay < 2; ++overlay) {
+    const double a1 = g.triangle_area[2 * overlay], a2 = g.triangle_area[2 * overlay + 1];
+    s += 0.5 * (a1 * material::stress(zone.state[2 * overlay]) + a2 * material::stress(zone.state[2 * overlay + 1])) /
+         (a1 + a2);
+  }
+  return s;
+}
+
+double Model::zone_pore_pressure(int z) const {
+  double u = 0.0;
+  for (int n : grid_.zones[z]) u += 0.25 * pore_pressure_[n];
+  return u;
+}
+
+void Model::refresh_zone_pore_pressures() {
+  for (int z = 0; z < zone_count(); ++z) zone_pore_pressure_[z] = zone_pore_pressure(z);
+}
+
+double Model::shear_strain(int z) const { return 2.0 * zones_[z].strain.xz; }
+double Model::volumetric_strain(int z) const { return zones_[z].strain.xx + zones_[z].strain.zz; }
+double Model::zone_void_ratio(int z) const {
+  double e = 0.0;
+  for (const auto& s : zones_[z].state) e += 0.25 * material::void_ratio(s);
+  return e;
+}
+
+namespace {
+template <class T>
+void put(std::ostream& out, const T& value) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  out.write(reinterpret_cast<const char*>(&value), sizeof(T));
+}
+template <class T>
+void get(std::istream& in, T& value) {
+  in.read(reinterpret_cast<char*>(&value), sizeof(T));
+}
+template <class T>
+void put_vector(std::ostream& out, const std::vector<T>& v) {
+  put(out, v.size());
+  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+}
+template <class T>
+void get_vector(std::istream& in, std::vector<T>& v, const char* what) {
+  std::size_t size = 0;
+  get(in, size);
+  if (size != v.size()) throw Error(ErrorKind::io, fmt::format("checkpoint does not match the model ({})", what));
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(size * sizeof(T)));
+}
+// Material states are aggregates of doubles and fixed-size Eigen matrices (plain arrays, no
+// pointers), so their bytes are their value; Eigen's matrices are just not formally
+// trivially copyable. The variant index is stored so a restart into another model fails.
+void put_state(std::ostream& out, const material::MaterialState& state) {
+  put(out, state.index());
+  std::visit(
+      [&](const auto& s) {
+        static_assert(std::is_standard_layout_v<std::decay_t<decltype(s)>>);
+        out.write(reinterpret_cast<const char*>(&s), sizeof(s));
+      },
+      state);
+}
+void get_state(std::istream& in, material::MaterialState& state) {
+  std::size_t index = 0;
+  get(in, index);
+  if (index != state.index()) throw Error(ErrorKind::io, "checkpoint zone model differs from the case's model");
+  std::visit([&](auto& s) { in.read(reinterpret_cast<char*>(&s), sizeof(s)); }, state);
+}
+constexpr std::uint64_t kCheckpointMagic = 0x4c51465943503031ULL;  // "LQFYCP01"
+}  // namespace
+
+void Model::save_state(std::ostream& out) const {
+  put(out, kCheckpointMagic);
+  put(out, time_);
+  put(out, steps_);
+  put(out, dt_);
+  put_vector(out, displacement_);
+  put_vector(out, velocity_);
+  put_vector(out, acceleration_);
+  put_vector(out, pore_pressure_);
+  put_vector(out, reference_pore_pressure_);
+  put(out, zones_.size());
+  for (const Zone& zone : zones_) {
+    for (const auto& state : zone.state) put_state(out, state);
+    put(out, zone.stress_increment);
+    put(out, zone.strain);
+    put(out, zone.reference_vertical_stress);
+  }
+}
+
+void Model::load_state(std::istream& in) {
+  std::uint64_t magic = 0;
+  get(in, magic);
+  if (magic != kCheckpointMagic) throw Error(ErrorKind::io, "not a Liquefy continuum checkpoint");
+  get(in, time_);
+  get(in, steps_);
+  get(in, dt_);
+  get_vector(in, displacement_, "nodes");
+  get_vector(in, velocity_, "nodes");
+  get_vector(in, acceleration_, "nodes");
+  get_vector(in, pore_pressure_, "nodes");
+  get_vector(in, reference_pore_pressure_, "nodes");
+  std::size_t count = 0;
+  get(in, count);
+  if (count != zones_.size()) throw Error(ErrorKind::io, "checkpoint does not match the model (zones)");
+  for (Zone& zone : zones_) {
+    for (auto& state : zone.state) get_state(in, state);
+    get(in, zone.stress_increment);
+    get(in, zone.strain);
+    get(in, zone.reference_vertical_stress);
+  }
+  if (!in) throw Error(ErrorKind::io, "checkpoint is truncated");
+  refresh_zone_pore_pressures();
+}
+
+}  // namespace liquefy::continuum

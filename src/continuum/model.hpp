@@ -1,0 +1,245 @@
+#pragma once
+// The continuum platform: explicit Lagrangian finite differences in the style of FLAC on a
+// quad grid, any material of the library per zone, coupled saturated pore fluid.
+//
+// Sign conventions. Inside the solver stresses and strains are tension positive (σ, ε) and
+// pore pressure u is compression positive, total stress σ = σ' − u I. The material library
+// is compression positive; the conversion happens in one place (material_strain /
+// solver_stress in model.cpp). Everything a user reads from a Model (effective_stress,
+// total vertical stress, ...) is compression positive, soil-mechanics style.
+//
+// One step (central differences, velocities at half steps):
+//   zones (parallel): Δε from velocities → material update per triangle (4 calls per zone)
+//     → corner forces from σ' − u I (+ Rayleigh stiffness part) → fluid volume changes and
+//     Darcy inflows per corner;
+//   nodes (parallel, each gathering its zones in a fixed order, so results do not depend on
+//     the thread count): velocity update with damping and boundary conditions, displacement,
+//     pore pressure update.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "continuum/grid.hpp"
+#include "continuum/kernel.hpp"
+#include "continuum/motion.hpp"
+#include "material/material.hpp"
+
+namespace liquefy::continuum {
+
+enum class Axis : std::uint8_t { x = 0, z = 1 };
+
+struct FluidProperties {
+  double water_bulk_modulus = 2.2e9;  ///< K_w [Pa]
+  double water_unit_weight = 9810.0;  ///< γ_w [N/m³]: hydraulic conductivity k → mobility k/γ_w
+  /// ρ_w = γ_w / 9.81; the fluid's weight in Darcy's law uses the model's gravity.
+  double water_density() const { return water_unit_weight / 9.81; }
+};
+
+struct StaticOptions {
+  double ratio_limit = 1e-6;  ///< converged when max unbalanced-force ratio < this
+  long max_steps = 200000;
+  double local_damping = 0.8;
+  double safety_factor = 0.8;
+};
+
+struct StaticResult {
+  bool converged = false;
+  bool interrupted = false;
+  long steps = 0;
+  double ratio = 0.0;
+};
+
+struct DynamicOptions {
+  double safety_factor = 0.8;  ///< Δt = safety × critical Δt
+  double timestep = 0.0;       ///< 0: automatic; a value above the stable limit is an input error
+  double rayleigh_xi = 0.0;    ///< ξ_min (fraction, 0.01 = 1 %)
+  double rayleigh_frequency = 1.0;  ///< f_min [Hz]
+  double local_damping = 0.0;  ///< optional local damping in dynamic runs (quasi-static consolidation)
+};
+
+/// Critical time steps, printed by the drivers before a dynamic stage.
+struct TimestepInfo {
+  double mechanical = 0.0;  ///< min over zones A / (C_p d_max), C_p with K_w/n when coupled
+  double fluid = 0.0;       ///< diffusivity limit (infinite when flow is off)
+  double rayleigh_factor = 1.0;  ///< reduction for stiffness-proportional damping
+  double chosen = 0.0;      ///< safety × min(...)
+};
+
+class Model {
+ public:
+  explicit Model(Grid grid);
+
+  const Grid& grid() const { return grid_; }
+  int node_count() const { return static_cast<int>(grid_.nodes.size()); }
+  int zone_count() const { return static_cast<int>(grid_.zones.size()); }
+
+  // ----- properties and stages -------------------------------------------------------------
+  /// Assigns a model with a fresh state at zero stress (or at `stress`, compression positive).
+  void set_material(const std::string& zone_group, const material::MaterialModel& model, double void_ratio,
+                    const Sym3& stress = Sym3::Zero());
+  /// Model switch between stages: the new model's state is initialised from each triangle's
+  /// current effective stress; `void_ratio` ≤ 0 keeps the current one.
+  void switch_material(const std::string& zone_group, const material::MaterialModel& model, double void_ratio);
+  void set_density(const std::string& zone_group, double density);  ///< total (saturated) [kg/m³]
+  void set_permeability(const std::string& zone_group, double hydraulic_conductivity);  ///< k [m/s]
+  /// Construction stages: inactive zones carry no mass, stiffness or load.
+  void set_active(const std::string& zone_group, bool active);
+  void set_gravity(double g) { gravity_ = g; dirty_ = true; }
+
+  void fix(const std::string& node_group, Axis axis);
+  void free(const std::string& node_group, Axis axis);
+  /// Velocity history on a dof: v(t) = scale × history(t). Fixed + prescribed on the same
+  /// component is an input error.
+  void prescribe_velocity(const std::string& node_group, Axis axis, std::shared_ptr<const TimeSeries> history,
+                          double scale = 1.0);
+  void clear_prescribed_velocity(const std::string& node_group, Axis axis);
+
+  /// Normal pressure on boundary edges whose both nodes are in the group (compression on the
+  /// surface positive), varying with position.
+  void set_normal_pressure(const std::string& node_group, const std::function<double(Point2)>& pressure);
+  void clear_normal_pressure();
+
+  // ----- pore fluid -------------------------------------------------------------------------
+  /// Enables the saturated pore fluid on the whole grid.
+  void enable_fluid(const FluidProperties& fluid);
+  bool fluid_enabled() const { return fluid_enabled_; }
+  /// Darcy flow on/off (off: undrained, Δu = −(K_w/n) Δε_v per node).
+  void set_flow(bool on) { flow_ = on; }
+  void fix_pore_pressure(const std::string& node_group, const std::function<double(Point2)>& pressure);
+  void free_pore_pressure(const std::string& node_group);
+  /// u = ρ_w g (z_w − z) at every node below z_w, 0 above.
+  void initialize_hydrostatic(double water_level);
+  void set_pore_pressure(int node, double u) {
+    pore_pressure_[node] = u;
+    dirty_ = true;
+  }
+  /// Initial velocity of a node (free vibration problems); boundary conditions still apply.
+  void set_velocity(int node, std::array<double, 2> v) { velocity_[node] = v; }
+
+  /// Marks the current state as the reference for excess pore pressure, r_u and strains:
+  /// u₀ per node, σ'_v0 per zone.
+  void set_reference_state();
+  void reset_displacements();
+
+  // ----- solution ---------------------------------------------------------------------------
+  TimestepInfo timestep_info(const DynamicOptions& options);
+  /// Static equilibrium with local damping and density scaling; pore pressures held.
+  StaticResult solve_static(const StaticOptions& options = {});
+  /// Advances dynamic time by `duration` (rounded up to whole steps), calling `on_step` after
+  /// each step. Returns false when interrupted (Ctrl-C) at a consistent state.
+  bool run_dynamic(double duration, const DynamicOptions& options, const std::function<void()>& on_step = {});
+  /// One dynamic step of size dt (after prepare_dynamic).
+  void prepare_dynamic(const DynamicOptions& options);
+  void dynamic_step();
+  double timestep() const { return dt_; }
+
+  double time() const { return time_; }
+  long steps() const { return steps_; }
+  void set_stage_name(std::string name) { stage_name_ = std::move(name); }
+
+  // ----- results (compression positive for stresses) -----------------------------------------
+  std::array<double, 2> displacement(int node) const { return displacement_[node]; }
+  std::array<double, 2> velocity(int node) const { return velocity_[node]; }
+  std::array<double, 2> acceleration(int node) const { return acceleration_[node]; }
+  double pore_pressure(int node) const { return pore_pressure_[node]; }
+  double excess_pore_pressure(int node) const;
+  /// Δu / σ'_v0 at a node, σ'_v0 the mean over its zones at the reference state.
+  double pore_pressure_ratio(int node) const;
+  /// Zone effective stress: mean of the two overlays (compression positive, Pa).
+  Sym3 effective_stress(int zone) const;
+  double zone_pore_pressure(int zone) const;
+  /// Zone engineering shear strain γ_xz and volumetric strain since the reference state.
+  double shear_strain(int zone) const;
+  double volumetric_strain(int zone) const;
+  double zone_void_ratio(int zone) const;
+  const material::MaterialState& triangle_state(int zone, int triangle) const { return zones_[zone].state[triangle]; }
+  const material::MaterialModel& zone_model(int zone) const { return zones_[zone].model; }
+  double unbalanced_force_ratio() const { return ratio_; }
+
+  // ----- checkpoint -------------------------------------------------------------------------
+  /// Evolving state (time, nodal fields, zone states) to a binary stream; the configuration
+  /// (grid, properties, boundaries) is rebuilt from the case. Restoring into a model built
+  /// the same way continues bitwise identically.
+  void save_state(std::ostream& out) const;
+  void load_state(std::istream& in);
+
+ private:
+  struct Zone {
+    material::MaterialModel model = material::LinearElasticParams{1e6, 1e6};
+    std::array<material::MaterialState, 4> state;
+    std::array<InPlane, 4> stress_increment{};  ///< last Δσ' (tension positive), Rayleigh part
+    double density = 0.0;
+    double permeability = 0.0;
+    bool active = true;
+    bool has_material = false;
+    InPlane strain{};  ///< zone strain since the reference (overlay mean), tension positive
+    double reference_vertical_stress = 0.0;  ///< σ'_v0, compression positive
+  };
+  struct DofBc {
+    bool fixed = false;
+    std::shared_ptr<const TimeSeries> history;
+    double scale = 1.0;
+  };
+
+  void assemble();
+  void zone_pass(double dt, bool dynamic, bool update_fluid);
+  void fluid_pass();
+  void node_pass(double dt, bool dynamic, double local_damping);
+  void refresh_zone_pore_pressures();
+  std::vector<int> zones_of(const std::string& group) const;
+  std::vector<int> nodes_of(const std::string& group) const;
+  double zone_constrained_modulus(int zone) const;
+  double zone_porosity(int zone) const;
+  [[noreturn]] void material_failure(int zone, int triangle, const material::MaterialUpdate& result) const;
+
+  Grid grid_;
+  std::vector<QuadGeometry> geometry_;
+  std::vector<Zone> zones_;
+  /// node → (zone, corner) in ascending zone order: the fixed gather order.
+  std::vector<std::vector<std::pair<int, int>>> node_zones_;
+
+  std::vector<std::array<double, 2>> displacement_, velocity_, acceleration_;
+  std::vector<std::array<double, 2>> gravity_force_, traction_force_;
+  std::vector<double> mass_;
+  std::vector<std::array<DofBc, 2>> bc_;
+  std::vector<double> pore_pressure_, reference_pore_pressure_, storage_;
+  std::vector<char> pressure_fixed_;
+  std::vector<char> node_active_;
+  std::vector<double> unbalanced_;
+
+  // Zone scratch written by the zone pass and gathered by the node pass.
+  std::vector<std::array<std::array<double, 2>, 4>> zone_force_;
+  std::vector<std::array<double, 4>> zone_fluid_;  ///< Δt·inflow − volume change per corner
+  std::vector<std::array<std::array<double, 2>, 4>> pressure_force_;  ///< ½ Σ A_t ∇N per corner
+  std::vector<double> zone_pore_pressure_;  ///< zone-mean u used for the total stress
+
+  material::IntegrationOptions integration_{};
+  FluidProperties fluid_{};
+  bool fluid_enabled_ = false;
+  bool flow_ = false;
+  double gravity_ = 9.81;
+  bool dirty_ = true;
+  bool dynamic_masses_ = false;
+
+  double dt_ = 0.0;
+  double rayleigh_alpha_ = 0.0, rayleigh_beta_ = 0.0;
+  double dynamic_local_damping_ = 0.0;
+  double time_ = 0.0;
+  long steps_ = 0;
+  double ratio_ = 0.0;
+  std::string stage_name_ = "stage";
+};
+
+/// Tension-positive in-plane solver quantities ↔ compression-positive material tensors: the
+/// one place where the sign convention changes (material y = out of plane).
+Sym3 material_strain(const InPlane& solver_strain);
+InPlane solver_stress(const Sym3& material_stress);
+
+}  // namespace liquefy::continuum
