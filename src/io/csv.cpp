@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -65,6 +66,18 @@ CsvWriter::CsvWriter(std::filesystem::path final_path, std::vector<std::string> 
       flush_every_(flush_every_rows == 0 ? 1 : flush_every_rows) {
   if (columns_.empty()) {
     throw Error(ErrorKind::internal, "CSV writer needs at least one column", {final_path_.string()});
+  }
+  for (std::size_t i = 0; i < columns_.size(); ++i) {
+    const std::string& name = columns_[i];
+    // Readers split on commas and lines and look columns up by name.
+    const bool malformed = name.empty() || name.find_first_of(",\n\r\"") != std::string::npos;
+    const bool repeated = std::find(columns_.begin(), columns_.begin() + static_cast<std::ptrdiff_t>(i),
+                                    name) != columns_.begin() + static_cast<std::ptrdiff_t>(i);
+    if (malformed || repeated) {
+      throw Error(ErrorKind::internal,
+                  fmt::format("CSV column name '{}' is {}", name, repeated ? "repeated" : "empty or has , \" or a newline"),
+                  {final_path_.string()});
+    }
   }
   ensure_parent(final_path_);
   // A stale final file from an earlier run must not pass for this run's result.

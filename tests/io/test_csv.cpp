@@ -91,6 +91,14 @@ TEST_F(CsvTest, WrongRowWidthIsInternalError) {
   }
 }
 
+TEST_F(CsvTest, BadColumnNamesAreInternalErrors) {
+  EXPECT_THROW(CsvWriter(dir_ / "r.csv", {"p_kpa", "p_kpa"}), liquefy::Error);
+  EXPECT_THROW(CsvWriter(dir_ / "r.csv", {"a,b"}), liquefy::Error);
+  EXPECT_THROW(CsvWriter(dir_ / "r.csv", {""}), liquefy::Error);
+  EXPECT_THROW(CsvWriter(dir_ / "r.csv", {}), liquefy::Error);
+  EXPECT_FALSE(fs::exists(dir_ / "r.csv.partial"));
+}
+
 TEST_F(CsvTest, MovedWriterFinalizesOnce) {
   CsvWriter a(dir_ / "r.csv", {"x"});
   a.row({1.0});
