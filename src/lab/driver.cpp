@@ -6,30 +6,6 @@
 #include "core/error.hpp"
 #include "lab/protocol.hpp"
 
-namespace liquefy::lab_detail {
-// Outside namespace lab so that the unqualified call below finds only a model's own
-// function (by ADL), never lab::state_parameter.
-template <class State>
-double liquefaction_factor_of(const State& state) {
-  if constexpr (requires { state.liquefaction_factor; }) {
-    return state.liquefaction_factor;
-  } else {
-    return 0.0;
-  }
-}
-
-template <class Params, class State>
-double state_parameter_of(const Params& params, const State& state) {
-  // Models with a critical state publish `state_parameter(params, state)` (found by ADL).
-  if constexpr (requires { state_parameter(params, state); }) {
-    return state_parameter(params, state);
-  } else {
-    return std::numeric_limits<double>::quiet_NaN();
-  }
-}
-
-}  // namespace liquefy::lab_detail
-
 namespace liquefy::lab {
 namespace {
 
@@ -101,6 +77,7 @@ class TestRunner {
     for (std::size_t k = 0; k < test_.stages.size() && !result_.cancelled; ++k) {
       stage_index_ = static_cast<int>(k);
       result_.stages.push_back(run_stage(test_.stages[k]));
+      if (hooks_.on_stage) hooks_.on_stage(result_.stages.back());
     }
     result_.final_state = state_;
     result_.steps = step_;
@@ -415,17 +392,12 @@ const char* to_string(StageType type) {
 }
 
 double liquefaction_factor(const material::MaterialState& state) {
-  return std::visit([](const auto& s) { return lab_detail::liquefaction_factor_of(s); }, state);
+  return material::state_variable(state, "l").value_or(0.0);
 }
 
 double state_parameter(const material::MaterialModel& model, const material::MaterialState& state) {
-  return std::visit(
-      [&](const auto& params) {
-        using State = typename material::StateOf<std::decay_t<decltype(params)>>::type;
-        const State* s = std::get_if<State>(&state);
-        return s ? lab_detail::state_parameter_of(params, *s) : std::numeric_limits<double>::quiet_NaN();
-      },
-      model);
+  return material::state_variable(model, state, "psi")
+      .value_or(std::numeric_limits<double>::quiet_NaN());
 }
 
 TestResult run_test(const LabTest& test, const RunHooks& hooks) {

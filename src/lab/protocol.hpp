@@ -103,6 +103,8 @@ struct RunHooks {
   std::function<void(double)> on_progress;
   /// Polled between steps; true ends the run cleanly (result.cancelled).
   std::function<bool()> cancelled;
+  /// Called with the metrics of each stage as it ends.
+  std::function<void(const StageMetrics&)> on_stage;
 };
 
 struct TestResult {

@@ -1,2 +1,2 @@
-liquefy_test(NAME lab SOURCES test_control.cpp test_protocols.cpp test_metrics.cpp
-  DEPS liquefy::lab)
+liquefy_test(NAME lab SOURCES test_control.cpp test_protocols.cpp test_metrics.cpp test_case.cpp
+  DEPS liquefy::lab nlohmann_json::nlohmann_json)

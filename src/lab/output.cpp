@@ -1,0 +1,253 @@
+#include "lab/output.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "core/error.hpp"
+#include "io/csv.hpp"
+
+namespace liquefy::lab {
+namespace {
+
+constexpr double kToKpa = 1e-3;
+
+nlohmann::json optional_json(const std::optional<double>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+
+std::string criterion_name(double criterion) {
+  return fmt::format("{:g}pct", criterion * 100.0);
+}
+
+nlohmann::json stage_json(const Stage& stage, const StageMetrics& m) {
+  nlohmann::json j;
+  j["type"] = to_string(stage.type);
+  j["drainage"] = stage.drainage == Drainage::undrained ? "undrained" : "drained";
+  j["end"] = m.end_reason;
+  j["steps"] = m.steps;
+  j["half_cycles"] = m.half_cycles;
+  j["cycles"] = 0.5 * m.half_cycles;
+  j["amplitude_measure"] = stage.type == StageType::triaxial ? "eps_a" : "gamma_xz";
+  j["reversal_steps"] = m.reversal_steps;
+  j["amplitude_per_half_cycle"] = m.amplitude_per_half_cycle;
+  j["gamma_sf_per_half_cycle"] = m.gamma_sf_per_half_cycle;
+  j["double_amplitude_per_cycle"] = m.double_amplitude_per_cycle;
+  j["cycles_to_initial_liquefaction"] = optional_json(m.cycles_to_liquefaction);
+  j["initial_liquefaction_step"] =
+      m.liquefaction_step ? nlohmann::json(*m.liquefaction_step) : nlohmann::json(nullptr);
+  nlohmann::json criteria = nlohmann::json::object();
+  for (std::size_t i = 0; i < m.cycles_to_amplitude.size(); ++i) {
+    criteria[criterion_name(stage.metrics.amplitude_criteria[i])] =
+        optional_json(m.cycles_to_amplitude[i]);
+  }
+  j["cycles_to_amplitude"] = criteria;
+  j["ru_threshold"] = stage.metrics.ru_threshold;
+  j["p_th_kpa"] = stage.metrics.p_th * kToKpa;
+  j["final_l"] = m.final_l;
+  j["final_ru"] = m.final_ru;
+  j["max_ru"] = m.max_ru;
+  j["min_p_kpa"] = m.min_p * kToKpa;
+  j["max_abs_strain"] = m.max_abs_strain;
+  return j;
+}
+
+/// Writes every n-th step, every reversal and the last step of each stage.
+class DecimatingRecorder {
+ public:
+  DecimatingRecorder(io::CsvWriter& csv, long every) : csv_(csv), every_(every) {}
+  void record(const StepRecord& r) {
+    if (pending_ && pending_->stage != r.stage) write(*pending_);
+    if (r.step == 0 || r.reversal || r.step % every_ == 0) {
+      write(r);
+    } else {
+      pending_ = r;
+    }
+  }
+  void close() {
+    if (pending_) write(*pending_);
+  }
+
+ private:
+  void write(const StepRecord& r) {
+    csv_.row(results_row(r));
+    pending_.reset();
+  }
+  io::CsvWriter& csv_;
+  long every_;
+  std::optional<StepRecord> pending_;
+};
+
+/// Per-stage extremes and end values of every column, for bound and closed-form checks.
+class ColumnStatistics {
+ public:
+  void record(const StepRecord& r) {
+    const auto row = results_row(r);
+    if (r.step == 0) initial_ = row;
+    if (r.stage != stage_ || min_.empty()) {
+      if (!min_.empty()) flush();
+      stage_ = r.stage;
+      min_ = row;
+      max_ = row;
+    }
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      min_[i] = std::fmin(min_[i], row[i]);
+      max_[i] = std::fmax(max_[i], row[i]);
+    }
+    last_ = row;
+  }
+  void finish(std::map<std::string, double>& q) {
+    if (!min_.empty()) flush();
+    const auto& names = results_columns();
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (!initial_.empty()) q["initial." + names[i]] = initial_[i];
+      if (!last_.empty()) q["final." + names[i]] = last_[i];
+    }
+    q.insert(stage_values_.begin(), stage_values_.end());
+  }
+
+ private:
+  void flush() {
+    const auto& names = results_columns();
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const std::string prefix = fmt::format("stage.{}.", stage_);
+      stage_values_[prefix + "min." + names[i]] = min_[i];
+      stage_values_[prefix + "max." + names[i]] = max_[i];
+      stage_values_[prefix + "final." + names[i]] = last_[i];
+    }
+  }
+  int stage_ = -1;
+  std::vector<double> initial_, last_, min_, max_;
+  std::map<std::string, double> stage_values_;
+};
+
+}  // namespace
+
+const std::vector<std::string>& results_columns() {
+  static const std::vector<std::string> columns{
+      "step",       "stage",      "cycle",      "eps_xx",     "eps_yy",     "eps_zz",
+      "gamma_xy",   "gamma_yz",   "gamma_xz",   "sig_xx_kpa", "sig_yy_kpa", "sig_zz_kpa",
+      "tau_xy_kpa", "tau_yz_kpa", "tau_xz_kpa", "p_kpa",      "q_kpa",      "eps_a",
+      "eps_v",      "eps_q",      "void_ratio", "psi",        "ru",         "l",
+      "substeps",   "eta",        "iterations", "reversal"};
+  return columns;
+}
+
+std::vector<double> results_row(const StepRecord& r) {
+  const double p = r.stress.head<3>().mean();
+  const double q = r.stress(2) - r.stress(0);
+  return {static_cast<double>(r.step),
+          static_cast<double>(r.stage),
+          r.cycle,
+          r.strain(0), r.strain(1), r.strain(2), r.strain(3), r.strain(4), r.strain(5),
+          r.stress(0) * kToKpa, r.stress(1) * kToKpa, r.stress(2) * kToKpa,
+          r.stress(3) * kToKpa, r.stress(4) * kToKpa, r.stress(5) * kToKpa,
+          p * kToKpa,
+          q * kToKpa,
+          r.strain(2),
+          r.strain.head<3>().sum(),
+          2.0 / 3.0 * (r.strain(2) - r.strain(0)),
+          r.void_ratio,
+          r.psi,
+          r.ru,
+          r.l,
+          static_cast<double>(r.substeps),
+          p != 0.0 ? q / p : 0.0,
+          static_cast<double>(r.iterations),
+          r.reversal ? 1.0 : 0.0};
+}
+
+void add_metric_quantities(const std::vector<StageMetrics>& stages,
+                           std::map<std::string, double>& q) {
+  for (std::size_t k = 0; k < stages.size(); ++k) {
+    const StageMetrics& m = stages[k];
+    const std::string prefix = fmt::format("stage.{}.", k);
+    if (m.cycles_to_liquefaction) q[prefix + "cycles_to_liquefaction"] = *m.cycles_to_liquefaction;
+    for (std::size_t i = 0; i < m.cycles_to_amplitude.size(); ++i) {
+      if (!m.cycles_to_amplitude[i]) continue;
+      static const std::vector<std::string> defaults{"1pct", "3pct", "5pct"};
+      const std::string name = i < defaults.size() ? defaults[i] : fmt::format("{}", i);
+      q[prefix + "cycles_to_gamma_sa_" + name] = *m.cycles_to_amplitude[i];
+    }
+    q[prefix + "half_cycles"] = m.half_cycles;
+    q[prefix + "cycles"] = 0.5 * m.half_cycles;
+    q[prefix + "steps"] = static_cast<double>(m.steps);
+    q[prefix + "final_l"] = m.final_l;
+    q[prefix + "final_ru"] = m.final_ru;
+    q[prefix + "max_ru"] = m.max_ru;
+    q[prefix + "min_p_kpa"] = m.min_p * kToKpa;
+    q[prefix + "max_abs_strain"] = m.max_abs_strain;
+    for (std::size_t i = 0; i < m.amplitude_per_half_cycle.size(); ++i) {
+      q[fmt::format("{}gamma_sa.{}", prefix, i)] = m.amplitude_per_half_cycle[i];
+      q[fmt::format("{}gamma_sf.{}", prefix, i)] = m.gamma_sf_per_half_cycle[i];
+    }
+    for (std::size_t i = 0; i < m.double_amplitude_per_cycle.size(); ++i) {
+      q[fmt::format("{}gamma_da.{}", prefix, i)] = m.double_amplitude_per_cycle[i];
+    }
+    if (!m.gamma_sf_per_half_cycle.empty()) {
+      double total = 0.0;
+      for (double g : m.gamma_sf_per_half_cycle) total += g;
+      q[prefix + "gamma_sf_total"] = total;
+    }
+  }
+  if (!stages.empty()) q["final.l"] = stages.back().final_l;
+}
+
+RunOutput run_case(const LabCase& lab_case, const std::filesystem::path& dir, const RunHooks& hooks) {
+  std::filesystem::create_directories(dir);
+  io::CsvWriter csv(dir / "results.csv", results_columns());
+  DecimatingRecorder recorder(csv, lab_case.output.every);
+  ColumnStatistics statistics;
+  RunHooks inner = hooks;
+  std::vector<StageMetrics> completed;
+  inner.on_step = [&](const StepRecord& r) {
+    recorder.record(r);
+    statistics.record(r);
+    if (hooks.on_step) hooks.on_step(r);
+  };
+  inner.on_stage = [&](const StageMetrics& m) {
+    completed.push_back(m);
+    if (hooks.on_stage) hooks.on_stage(m);
+  };
+
+  nlohmann::json metrics;
+  metrics["model"] = lab_case.model_label;
+  metrics["model_name"] = std::string(material::model_name(lab_case.test.model));
+  metrics["columns"] = results_columns();
+  RunOutput output;
+  auto write_metrics = [&](const std::vector<StageMetrics>& stages) {
+    nlohmann::json list = nlohmann::json::array();
+    for (std::size_t k = 0; k < stages.size(); ++k) {
+      list.push_back(stage_json(lab_case.test.stages[k], stages[k]));
+    }
+    metrics["stages"] = list;
+    io::write_file_atomically(dir / "metrics.json", metrics.dump(2) + "\n");
+  };
+  try {
+    output.result = run_test(lab_case.test, inner);
+  } catch (const Error& e) {
+    recorder.close();
+    csv.finalize();
+    metrics["error"] = e.what();
+    metrics["completed"] = false;
+    write_metrics(completed);
+    throw;
+  }
+  recorder.close();
+  csv.finalize();
+  metrics["steps"] = output.result.steps;
+  metrics["unreliable_steps"] = output.result.unreliable_steps;
+  metrics["cancelled"] = output.result.cancelled;
+  metrics["completed"] = !output.result.cancelled;
+  write_metrics(output.result.stages);
+  add_metric_quantities(output.result.stages, output.quantities);
+  statistics.finish(output.quantities);
+  output.quantities["steps"] = static_cast<double>(output.result.steps);
+  output.quantities["unreliable_steps"] = static_cast<double>(output.result.unreliable_steps);
+  if (!output.result.stages.empty()) output.quantities["final.l"] = output.result.stages.back().final_l;
+  return output;
+}
+
+}  // namespace liquefy::lab

@@ -1,0 +1,35 @@
+#pragma once
+// The results contract of one lab run (docs/lab.md): results.csv (one row per recorded step),
+// metrics.json (per-stage cycle metrics, null when a criterion was not reached) and the scalar
+// quantities [[check]] entries refer to.
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "lab/case.hpp"
+
+namespace liquefy::lab {
+
+/// Column names of results.csv, in order (units in the names).
+const std::vector<std::string>& results_columns();
+/// One results.csv row for a step record (same order as results_columns()).
+std::vector<double> results_row(const StepRecord& record);
+
+struct RunOutput {
+  TestResult result;
+  std::map<std::string, double> quantities;
+};
+
+/// Runs the case, writing results.csv and metrics.json into `dir` (created). When the run
+/// throws, both files are still finalized with every accepted step and the completed stages
+/// (metrics.json then carries "error"), and the error is rethrown.
+RunOutput run_case(const LabCase& lab_case, const std::filesystem::path& dir, const RunHooks& hooks);
+
+/// Scalar quantities of a finished test (names in docs/lab.md), e.g.
+/// "stage.0.cycles_to_gamma_sa_3pct" (absent when not reached), "final.l", "stage.0.min_p_kpa".
+void add_metric_quantities(const std::vector<StageMetrics>& stages,
+                           std::map<std::string, double>& quantities);
+
+}  // namespace liquefy::lab

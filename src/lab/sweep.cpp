@@ -1,0 +1,200 @@
+#include "lab/sweep.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <sstream>
+#include <thread>
+#include <toml++/toml.h>
+
+#include "core/cancel.hpp"
+#include "core/error.hpp"
+#include "core/progress.hpp"
+#include "io/csv.hpp"
+
+namespace liquefy::lab {
+namespace {
+
+std::string literal(const toml::node& node) {
+  if (const auto* b = node.as_boolean()) return b->get() ? "true" : "false";
+  if (const auto* i = node.as_integer()) return fmt::format("{}", i->get());
+  if (const auto* f = node.as_floating_point()) return fmt::format("{}", f->get());
+  if (const auto* s = node.as_string()) return fmt::format("\"{}\"", s->get());
+  return {};
+}
+
+std::string csv_cell(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+std::string number_cell(const std::map<std::string, double>& q, const std::string& key) {
+  const auto it = q.find(key);
+  return it == q.end() ? std::string{} : fmt::format("{}", it->second);
+}
+
+}  // namespace
+
+unsigned sweep_threads(unsigned requested) {
+  if (requested > 0) return requested;
+  if (const char* env = std::getenv("LIQUEFY_THREADS")) {
+    const int value = std::atoi(env);
+    if (value > 0) return static_cast<unsigned>(value);
+  }
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+std::vector<SweepAxis> read_sweep(io::CaseFile& file) {
+  auto root = file.root();
+  auto sweep = root.optional_table("sweep");
+  if (!sweep) return {};
+  sweep->accept_all();
+  const toml::table parsed = toml::parse(file.toml_text(), file.file().string());
+  const toml::table* table = parsed["sweep"].as_table();
+  std::vector<SweepAxis> axes;
+  for (const std::string& key : sweep->keys()) {
+    const toml::node* node = table ? table->get(key) : nullptr;
+    const toml::array* array = node ? node->as_array() : nullptr;
+    if (array == nullptr || array->empty()) {
+      throw input_error("a [sweep] entry must be a non-empty array of values",
+                        sweep->context(key));
+    }
+    SweepAxis axis{key, {}};
+    for (const auto& element : *array) {
+      const std::string text = literal(element);
+      if (text.empty()) {
+        ErrorContext context = sweep->context(key);
+        context.allowed = "numbers, booleans or strings";
+        throw input_error("a [sweep] value must be a number, boolean or string", context);
+      }
+      axis.values.push_back(text);
+    }
+    axes.push_back(std::move(axis));
+  }
+  return axes;
+}
+
+std::vector<std::vector<std::string>> sweep_members(const std::vector<SweepAxis>& axes) {
+  std::vector<std::vector<std::string>> members{{}};
+  for (const auto& axis : axes) {
+    std::vector<std::vector<std::string>> next;
+    for (const auto& member : members) {
+      for (const auto& value : axis.values) {
+        auto extended = member;
+        extended.push_back(axis.key + "=" + value);
+        next.push_back(std::move(extended));
+      }
+    }
+    members = std::move(next);
+  }
+  return members;
+}
+
+std::vector<SweepMember> run_sweep(const io::CaseFile& base, const std::vector<SweepAxis>& axes,
+                                   const std::filesystem::path& out_dir,
+                                   const SweepOptions& options) {
+  const auto overrides = sweep_members(axes);
+  const std::string text = base.toml_text();
+  const std::string name = base.file().string();
+  std::vector<SweepMember> members(overrides.size());
+  std::vector<LabCase> cases;
+  cases.reserve(overrides.size());
+  const int width = overrides.size() > 100 ? 3 : 2;
+  for (std::size_t i = 0; i < overrides.size(); ++i) {
+    members[i].overrides = overrides[i];
+    members[i].folder = fmt::format("member-{:0{}}", i, width);
+    try {
+      io::CaseFile file = io::CaseFile::parse(text, name, overrides[i]);
+      auto root = file.root();
+      cases.push_back(read_lab_case(root));
+      root.accept_all();  // keys of the runner ([reduced], [[check]]) were validated on the base
+      members[i].model_label = cases.back().model_label;
+    } catch (const Error& e) {
+      std::string set;
+      for (const auto& o : overrides[i]) set += " --set " + o;
+      throw Error(e.kind(), fmt::format("sweep member {} ({}): {}", i, set.substr(1), e.message()),
+                  e.context());
+    }
+  }
+
+  std::vector<std::atomic<double>> fraction(members.size());
+  for (auto& f : fraction) f.store(0.0);
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> finished{0};
+  auto worker = [&] {
+    while (true) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= members.size()) return;
+      SweepMember& member = members[i];
+      RunHooks hooks;
+      hooks.cancelled = [] { return cancel::requested(); };
+      hooks.on_progress = [&fraction, i](double f) { fraction[i].store(f); };
+      try {
+        RunOutput output = run_case(cases[i], out_dir / member.folder, hooks);
+        member.quantities = std::move(output.quantities);
+        member.cancelled = output.result.cancelled;
+        member.done = !member.cancelled;
+      } catch (const std::exception& e) {
+        member.error = e.what();
+      }
+      fraction[i].store(1.0);
+      finished.fetch_add(1);
+    }
+  };
+  const unsigned threads =
+      std::min<unsigned>(sweep_threads(options.threads), static_cast<unsigned>(members.size()));
+  {
+    ProgressOptions progress_options;
+    progress_options.quiet = options.quiet;
+    Progress progress("lab sweep", static_cast<double>(members.size()), "runs", progress_options);
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker);
+    while (finished.load() < members.size()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      double done = 0.0;
+      for (const auto& f : fraction) done += f.load();
+      progress.update(done);
+    }
+    for (auto& thread : pool) thread.join();
+    progress.finish(cancel::requested() ? "interrupted" : "done");
+  }
+
+  // sweep.csv: one row per member, the swept values then each stage's metrics.
+  std::size_t stages = 0;
+  for (const auto& c : cases) stages = std::max(stages, c.test.stages.size());
+  static const std::vector<std::string> per_stage{
+      "cycles_to_liquefaction", "cycles_to_gamma_sa_1pct", "cycles_to_gamma_sa_3pct",
+      "cycles_to_gamma_sa_5pct", "half_cycles", "final_l", "max_ru", "min_p_kpa", "gamma_sf_total"};
+  std::ostringstream csv;
+  csv << "member,folder,model";
+  for (const auto& axis : axes) csv << ',' << csv_cell(axis.key);
+  for (std::size_t k = 0; k < stages; ++k) {
+    for (const auto& m : per_stage) csv << ",stage." << k << '.' << m;
+  }
+  csv << ",status,error\n";
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const auto& member = members[i];
+    csv << i << ',' << member.folder << ',' << csv_cell(member.model_label);
+    for (const auto& o : member.overrides) {
+      std::string value = o.substr(o.find('=') + 1);
+      if (value.size() >= 2 && value.front() == '"') value = value.substr(1, value.size() - 2);
+      csv << ',' << csv_cell(value);
+    }
+    for (std::size_t k = 0; k < stages; ++k) {
+      for (const auto& m : per_stage) {
+        csv << ',' << number_cell(member.quantities, fmt::format("stage.{}.{}", k, m));
+      }
+    }
+    const char* status = member.done ? "ok" : member.cancelled ? "interrupted" : "failed";
+    csv << ',' << status << ',' << csv_cell(member.error) << '\n';
+  }
+  io::write_file_atomically(out_dir / "sweep.csv", csv.str());
+  return members;
+}
+
+}  // namespace liquefy::lab
