@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 
@@ -30,9 +31,10 @@ void append_number(std::string& out, double x) {
     out += x > 0 ? "inf" : "-inf";
     return;
   }
+  // Same text as printf("%.10g"), without printf's locale and format-string overhead.
   char text[32];
-  const int n = std::snprintf(text, sizeof text, "%.10g", x);
-  out.append(text, static_cast<std::size_t>(n));
+  const auto result = std::to_chars(text, text + sizeof text, x, std::chars_format::general, 10);
+  out.append(text, result.ptr);
 }
 
 /// Makes a rename durable: the directory entry itself must reach the disk.
