@@ -1,0 +1,85 @@
+// µs per step per zone of the continuum platform on the LEAP-UCD-2017 sloping mesh
+// (40 × 8 = 320 zones; the 5,000- and 50,000-zone variants refine it), elastic,
+// SANISAND(-Sf) zones, dry and coupled, dynamic steps with Rayleigh damping, 1 and 2 threads.
+//
+//   bench_continuum --benchmark_filter='Step/sanisand_sf/coupled/320'
+// Counters: us_per_step, us_per_zone_step.
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+#include <cmath>
+
+#include "continuum/model.hpp"
+#include "material/sanisand_table.hpp"
+
+using namespace liquefy;
+using namespace liquefy::continuum;
+
+namespace {
+
+enum class Kind { elastic, sanisand, sanisand_sf };
+
+Model leap_model(int zones_wide, int zones_high, Kind kind, bool coupled) {
+  LayeredMeshSpec spec{.x_min = 0, .x_max = 20, .zones_wide = zones_wide, .z_base = 0};
+  spec.layers.push_back({"sand", Polyline{{{0.0, 4.875}, {20.0, 3.125}}}, zones_high});
+  Model model(layered_mesh(spec));
+  const double water_level = 5.375, gw = 9810.0;
+  material::MaterialModel sand = material::LinearElasticParams::from_moduli(622e6, 239e6);
+  if (kind != Kind::elastic) {
+    material::SanisandSwitches switches;
+    switches.sf = kind == Kind::sanisand_sf;
+    sand = material::sanisand_from_table("ottawa-f65", {}, switches);
+  }
+  model.set_density("all", coupled ? 2030 : 1658);
+  model.fix("base", Axis::z);
+  // A uniform 30 kPa isotropic start: the benchmark times the step, not the initial state.
+  model.set_material("all", sand, 0.607, 30e3 * Sym3::Identity());
+  if (coupled) {
+    model.set_permeability("all", 2.29e-4);
+    model.enable_fluid({});
+    model.initialize_hydrostatic(water_level);
+    model.fix_pore_pressure("surface", [&](Point2 p) { return gw * (water_level - p.z); });
+    model.set_normal_pressure("surface", [&](Point2 p) { return gw * (water_level - p.z); });
+    model.set_flow(true);
+  }
+  auto motion = std::make_shared<TimeSeries>(
+      integrate(ramped_sine({.amplitude = 0.193 * 9.81, .frequency = 1, .cycles = 16, .ramp_cycles = 4})));
+  for (const char* wall : {"base", "left", "right"}) model.prescribe_velocity(wall, Axis::x, motion);
+  return model;
+}
+
+void Step(benchmark::State& state, Kind kind, bool coupled) {
+  const int threads = static_cast<int>(state.range(1));
+  omp_set_num_threads(threads);
+  const int scale = static_cast<int>(state.range(0));
+  Model model = leap_model(40 * scale, 8 * scale, kind, coupled);
+  model.prepare_dynamic({.rayleigh_xi = 0.01, .rayleigh_frequency = 1.0});
+  for (int i = 0; i < 20; ++i) model.dynamic_step();
+  for (auto _ : state) model.dynamic_step();
+  state.counters["us_per_step"] = benchmark::Counter(static_cast<double>(state.iterations()) * 1e-6,
+                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["us_per_zone_step"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * model.zone_count() * 1e-6,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["zones"] = model.zone_count();
+}
+
+// Args: {mesh refinement factor (1 → 320 zones, 4 → 5,120, 12 → 46,080), threads}.
+void sizes(benchmark::internal::Benchmark* b) {
+  for (int threads : {1, 2}) b->Args({1, threads});
+}
+void scaling(benchmark::internal::Benchmark* b) {
+  for (int scale : {1, 4, 12}) b->Args({scale, 2});
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(Step, elastic/dry, Kind::elastic, false)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Step, elastic/coupled, Kind::elastic, true)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Step, sanisand/dry, Kind::sanisand, false)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Step, sanisand/coupled, Kind::sanisand, true)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Step, sanisand_sf/dry, Kind::sanisand_sf, false)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Step, sanisand_sf/coupled, Kind::sanisand_sf, true)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Step, scaling/sanisand_sf/coupled, Kind::sanisand_sf, true)->Apply(scaling)->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();
