@@ -1,6 +1,7 @@
 #include "io/case_file.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <fstream>
@@ -191,7 +192,7 @@ TEST(CaseFile, MissingFileNamesThePath) {
 }
 
 TEST(CaseFile, LoadReadsFileAndResolvesPathsRelativeToIt) {
-  const auto dir = std::filesystem::temp_directory_path() / "liquefy_io_case_test";
+  const auto dir = std::filesystem::temp_directory_path() / ("liquefy_io_case_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   {
     std::ofstream(dir / "c.toml") << "reference = \"ref/a.csv\"\nabs = \"/tmp/x.csv\"\n";
