@@ -37,15 +37,13 @@ std::string type_name(const toml::node& node) {
 /// The value as TOML would write it, so messages quote what the user typed.
 std::string value_text(const toml::node& node) {
   std::ostringstream out;
-  if (const auto* t = node.as_table()) {
-    out << toml::toml_formatter{*t, toml::format_flags::none};
-    std::string s = out.str();
-    std::replace(s.begin(), s.end(), '\n', ' ');
-    return "{ " + s + "}";
-  }
   if (const auto* f = node.as_floating_point()) return fmt::format("{}", f->get());
   if (const auto* str = node.as_string()) return "\"" + str->get() + "\"";
-  if (const auto* a = node.as_array()) {
+  if (const auto* t = node.as_table()) {
+    std::vector<std::string> items;
+    for (const auto& [k, v] : *t) items.push_back(std::string(k.str()) + " = " + value_text(v));
+    out << "{ " << fmt::format("{}", fmt::join(items, ", ")) << " }";
+  } else if (const auto* a = node.as_array()) {
     std::vector<std::string> items;
     for (const auto& element : *a) items.push_back(value_text(element));
     out << "[" << fmt::format("{}", fmt::join(items, ", ")) << "]";

@@ -298,6 +298,21 @@ TEST(CaseFile, ForgottenSubTableFinishStillCaught) {
   EXPECT_EQ(e.context().column, 1);  // unknown keys point at the key
 }
 
+TEST(CaseFile, UnknownTableIsShownInlineAndShortened) {
+  std::string text = "[materail]\nnu = 0.3\npreset = \"toyoura\"\n[data]\nv = [";
+  for (int i = 0; i < 100; ++i) text += std::to_string(i) + ",";
+  text += "]\n";
+  CaseFile file = CaseFile::parse(text, "t.toml", {});
+  TableReader root = file.root();
+  root.optional_table("material");
+  root.table("data").accept_all();
+  Error e = expect_input_error([&] { root.finish(); });
+  EXPECT_EQ(e.context().key, "materail");
+  EXPECT_EQ(e.context().value, "{ nu = 0.3, preset = \"toyoura\" }");
+  EXPECT_NE(std::string(e.what()).find("did you mean 'material'?"), std::string::npos) << e.what();
+  EXPECT_LE(file.root().context("data").value.size(), 83u);
+}
+
 TEST(CaseFile, AcceptAllSkipsUnknownCheck) {
   CaseFile file = CaseFile::parse("[sweep]\nanything = 1\n", "t.toml", {});
   TableReader root = file.root();
