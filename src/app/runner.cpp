@@ -5,6 +5,7 @@
 #include <toml++/toml.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <ctime>
 #include <fstream>
 #include <new>
@@ -362,6 +363,89 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
                        outcome.out_dir.string());
   }
   return outcome;
+}
+
+std::vector<fs::path> expand_case_paths(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_regular_file(path, ec)) return {path};
+  if (!fs::is_directory(path, ec)) {
+    throw input_error("no such case file or folder", ErrorContext{.file = path.string()});
+  }
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::recursive_directory_iterator(path)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".toml") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+namespace {
+std::string display_path(const fs::path& p) {
+  std::error_code ec;
+  const fs::path relative = fs::relative(p, fs::current_path(), ec);
+  return !ec && !relative.empty() && *relative.begin() != ".." ? relative.string() : p.string();
+}
+
+/// Indents captured stderr under a FAIL line.
+std::string indented(const std::string& text) {
+  std::string result;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) result += "    " + line + "\n";
+  return result;
+}
+}  // namespace
+
+VerifyResult verify_cases(const VerifyRequest& request, std::ostream& out, std::ostream& err) {
+  VerifyResult result;
+  for (const fs::path& file : request.cases) {
+    const std::string shown = display_path(file);
+    std::ostringstream run_out;
+    std::ostringstream run_err;
+    CaseRunOutcome outcome;
+    std::string command_name = "?";
+    try {
+      const CaseCommand& command = command_for_case_file(file);
+      command_name = command.name;
+      const fs::path member = request.out_root / fmt::format(
+          "{}-{}", fs::absolute(file).parent_path().filename().string(), file.stem().string());
+      // A folder left by an earlier verify must not lend its files to this run.
+      std::error_code ec;
+      if (fs::exists(member / "run.json", ec)) fs::remove_all(member, ec);
+      CaseRunRequest run{.case_file = file, .overrides = {}, .out_dir = member,
+                         .quiet = request.quiet, .reduced = request.reduced};
+      outcome = run_case(command, run, run_out, run_err);
+    } catch (...) {
+      outcome.exit_code = report_current_exception(run_err, &outcome.error_message);
+      outcome.status = io::RunStatus::failed;
+    }
+    const bool passed = outcome.exit_code == kExitOk;
+    (passed ? result.passed : result.failed) += 1;
+    const std::string checks =
+        fmt::format("checks {} passed, {} failed{}", outcome.checks_passed, outcome.checks_failed,
+                    outcome.checks_skipped > 0 ? fmt::format(", {} skipped", outcome.checks_skipped)
+                                               : "");
+    if (passed) {
+      if (!request.quiet) {
+        out << fmt::format("PASS  {}  [{}]  {:.2f} s  {}\n", shown, command_name,
+                           outcome.wall_seconds, checks);
+      }
+    } else {
+      out << fmt::format("FAIL  {}  [{}]  {:.2f} s  {}  (exit {}{})\n", shown, command_name,
+                         outcome.wall_seconds, checks, outcome.exit_code,
+                         outcome.out_dir.empty() ? "" : ", results in " + outcome.out_dir.string());
+      err << indented(run_err.str());
+    }
+    out.flush();
+    if (outcome.exit_code == kExitInterrupted || cancel::requested()) {
+      result.interrupted = true;
+      break;
+    }
+  }
+  out << fmt::format("{} passed, {} failed\n", result.passed, result.failed);
+  result.exit_code = result.interrupted ? kExitInterrupted
+                     : result.failed > 0 ? kExitFailure
+                                         : kExitOk;
+  return result;
 }
 
 bool quiet_requested(const CLI::App& sub) {

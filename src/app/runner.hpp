@@ -69,6 +69,28 @@ CLI::App* add_case_subcommand(CLI::App& app, const CaseCommand& command, int& ex
 /// True when `--quiet` was given to `sub` or to any of its parents (the global flag).
 bool quiet_requested(const CLI::App& sub);
 
+struct VerifyRequest {
+  std::vector<std::filesystem::path> cases;  ///< case files (folders already expanded)
+  std::filesystem::path out_root;            ///< one sub-folder per case: <folder>-<stem>
+  bool reduced = false;
+  bool quiet = false;  ///< only failures and the final line
+};
+
+struct VerifyResult {
+  int passed = 0;
+  int failed = 0;
+  bool interrupted = false;
+  int exit_code = kExitOk;  ///< 0 only when every case passed; 130 when interrupted
+};
+
+/// Runs each case through the command it names (command_for_case_file), printing one line
+/// per case (PASS/FAIL, wall time, checks) and then exactly "N passed, M failed".
+VerifyResult verify_cases(const VerifyRequest& request, std::ostream& out, std::ostream& err);
+
+/// Case files under `path`: the file itself, or every *.toml below a folder (sorted).
+/// Input error when `path` does not exist.
+std::vector<std::filesystem::path> expand_case_paths(const std::filesystem::path& path);
+
 /// Maps the exception being handled (call inside a catch block) to a message on `err` and an
 /// exit code: liquefy::Error by kind, bad_alloc and anything else as 1.
 int report_current_exception(std::ostream& err, std::string* message = nullptr);

@@ -1,6 +1,20 @@
 # test_app has its own main (test_main.cpp): it doubles as the child process of the SIGINT
-# test. The CLI tests run the real liquefy executable, so it is built first.
+# test. The CLI and plot tests run the real liquefy executable, so it is built first.
 liquefy_test(NAME app
-  SOURCES test_main.cpp support.cpp test_runner.cpp test_signal.cpp
+  SOURCES test_main.cpp support.cpp test_runner.cpp test_signal.cpp test_cli.cpp test_plot.cpp
   DEPS liquefy::app liquefy::io nlohmann_json::nlohmann_json)
 add_dependencies(test_app liquefy)
+
+# Every example runs at its reduced size (its [reduced] overrides) with its checks.
+# `ctest -L examples` runs only these; `ctest -LE examples` skips them.
+file(GLOB LIQUEFY_EXAMPLES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*/*.toml)
+foreach(example ${LIQUEFY_EXAMPLES})
+  get_filename_component(stem ${example} NAME_WE)
+  get_filename_component(folder ${example} DIRECTORY)
+  get_filename_component(folder ${folder} NAME)
+  set(out ${PROJECT_BINARY_DIR}/example-runs/${folder}-${stem})
+  add_test(NAME example.${folder}.${stem}
+    COMMAND liquefy verify --reduced ${example} --out ${out} --quiet
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(example.${folder}.${stem} PROPERTIES LABELS examples TIMEOUT 600)
+endforeach()

@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
     liquefy::app::CaseRunRequest request{.case_file = argv[2], .out_dir = argv[3], .quiet = true};
     return liquefy::app::run_case(command, request, std::cout, std::cerr).exit_code;
   }
+  // Registered here, in the test binary only, so verify and the CLI wiring can find it.
+  liquefy::app::register_case_command(liquefy::app::testing::series_command());
   ::testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
 }

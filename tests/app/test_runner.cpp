@@ -272,7 +272,6 @@ TEST(Registry, CommandsAreSortedAndFoundByName) {
 }
 
 TEST(Registry, CaseFileCommandFromFolderOrCommandKey) {
-  static const Registrar registrar{series_command()};
   TempDir dir;
   fs::create_directories(dir / "series");
   fs::create_directories(dir / "other");

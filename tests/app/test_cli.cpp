@@ -1,0 +1,142 @@
+// The command line: case subcommand options through CLI11, `verify`, `plot` and the real
+// executable's --version / usage errors.
+#include <gtest/gtest.h>
+
+#include <regex>
+#include <sstream>
+
+#include "support.hpp"
+
+namespace liquefy::app::testing {
+namespace {
+namespace fs = std::filesystem;
+
+int parse_and_run(std::vector<std::string> args) {
+  CLI::App app{"test"};
+  app.add_flag("--quiet,-q");
+  int exit_code = -1;
+  add_case_subcommand(app, *find_case_command("series"), exit_code);
+  std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
+  app.parse(args);
+  return exit_code;
+}
+
+TEST(CaseSubcommand, OptionsReachTheRunner) {
+  TempDir dir;
+  write_text(dir / "c.toml", "[series]\ne0 = 0.7\n");
+  const int code = parse_and_run({"series", "--set", "series.rows=3", (dir / "c.toml").string(),
+                                  "--set", "series.p0_kpa=150", "--out", (dir / "o").string(),
+                                  "--quiet"});
+  EXPECT_EQ(code, kExitOk);
+  const nlohmann::json run = read_json(dir / "o" / "run.json");
+  EXPECT_EQ(run["overrides"], nlohmann::json::array({"series.rows=3", "series.p0_kpa=150"}));
+  EXPECT_EQ(read_csv(dir / "o" / "series.csv").size(), 4u);
+}
+
+TEST(CaseSubcommand, GlobalQuietIsSeenBySubcommands) {
+  for (const bool given : {false, true}) {
+    CLI::App app{"test"};
+    app.add_flag("--quiet,-q");
+    CLI::App* sub = app.add_subcommand("x");
+    bool seen = !given;
+    sub->callback([&] { seen = quiet_requested(*sub); });
+    app.parse(given ? std::vector<std::string>{"x", "--quiet"} : std::vector<std::string>{"x"});
+    EXPECT_EQ(seen, given);
+  }
+}
+
+class Verify : public ::testing::Test {
+ protected:
+  void SetUp() override { fs::create_directories(dir / "series"); }
+  VerifyResult verify(std::vector<fs::path> cases, bool reduced = false, bool quiet = false) {
+    std::ostringstream out_stream;
+    std::ostringstream err_stream;
+    VerifyResult r = verify_cases(VerifyRequest{.cases = std::move(cases), .out_root = dir / "runs",
+                                                .reduced = reduced, .quiet = quiet},
+                                  out_stream, err_stream);
+    out = out_stream.str();
+    err = err_stream.str();
+    return r;
+  }
+  std::string last_line() const {
+    std::istringstream lines(out);
+    std::string line, last;
+    while (std::getline(lines, line)) last = line;
+    return last;
+  }
+  TempDir dir;
+  std::string out, err;
+};
+
+TEST_F(Verify, OneLinePerCaseAndTheTotals) {
+  write_text(dir / "series" / "good.toml",
+             "[series]\ne0 = 0.7\n[[check]]\nname = \"p\"\nquantity = \"final.p_kpa\"\nmin = 100\n");
+  write_text(dir / "series" / "bad.toml",
+             "[series]\ne0 = 0.7\n[[check]]\nname = \"p high\"\nquantity = \"final.p_kpa\"\nmin = 500\n");
+  const VerifyResult r = verify(expand_case_paths(dir / "series"));
+  EXPECT_EQ(r.passed, 1);
+  EXPECT_EQ(r.failed, 1);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(last_line(), "1 passed, 1 failed");
+  EXPECT_TRUE(std::regex_search(out, std::regex(R"(FAIL  \S*bad\.toml  \[series\]  [0-9.]+ s  checks 0 passed, 1 failed  \(exit 3)")))
+      << out;
+  EXPECT_TRUE(std::regex_search(out, std::regex(R"(PASS  \S*good\.toml  \[series\]  [0-9.]+ s  checks 1 passed, 0 failed)")))
+      << out;
+  EXPECT_NE(err.find("check failed: p high"), std::string::npos) << err;
+  EXPECT_EQ(read_json(dir / "runs" / "series-good" / "run.json")["status"], "ok");
+  EXPECT_TRUE(fs::exists(dir / "runs" / "series-bad" / "checks.json"));
+}
+
+TEST_F(Verify, AllPassingExitsZeroAndQuietPrintsOnlyTheTotals) {
+  write_text(dir / "series" / "a.toml", "[series]\ne0 = 0.7\n");
+  fs::create_directories(dir / "elsewhere");
+  write_text(dir / "elsewhere" / "b.toml", "command = \"series\"\n[series]\ne0 = 0.6\n");
+  const VerifyResult r = verify({dir / "series" / "a.toml", dir / "elsewhere" / "b.toml"}, false, true);
+  EXPECT_EQ(r.exit_code, kExitOk);
+  EXPECT_EQ(out, "2 passed, 0 failed\n");
+}
+
+TEST_F(Verify, ReducedAppliesTheCaseOverrides) {
+  write_text(dir / "series" / "long.toml",
+             "[series]\ne0 = 0.7\nrows = 50\n[reduced]\nset = [\"series.rows=2\"]\n");
+  ASSERT_EQ(verify({dir / "series" / "long.toml"}, /*reduced=*/true).exit_code, kExitOk) << err;
+  EXPECT_EQ(read_csv(dir / "runs" / "series-long" / "series.csv").size(), 3u);
+}
+
+TEST_F(Verify, UnrunnableCasesFailWithTheirMessage) {
+  fs::create_directories(dir / "nowhere");
+  write_text(dir / "nowhere" / "x.toml", "[series]\ne0 = 0.7\n");
+  write_text(dir / "series" / "broken.toml", "[series]\ne0 = = 1\n");
+  write_text(dir / "series" / "negative.toml", "[series]\ne0 = -1\n");
+  const VerifyResult r = verify({dir / "nowhere" / "x.toml", dir / "series" / "broken.toml",
+                                 dir / "series" / "negative.toml"});
+  EXPECT_EQ(r.failed, 3);
+  EXPECT_EQ(last_line(), "0 passed, 3 failed");
+  EXPECT_NE(err.find("'nowhere'"), std::string::npos) << err;
+  EXPECT_NE(err.find("broken.toml:2:"), std::string::npos) << err;
+  EXPECT_NE(err.find("series.e0"), std::string::npos) << err;
+}
+
+TEST(Executable, VersionNamesVersionAndGitHash) {
+  const ProcessResult r = run_process({liquefy_executable().string(), "--version"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_TRUE(std::regex_search(r.out, std::regex(R"(liquefy \d+\.\d+\.\d+ \(git \w+\))"))) << r.out;
+}
+
+TEST(Executable, UsageErrorsExitTwo) {
+  EXPECT_EQ(run_process({liquefy_executable().string(), "--no-such-option"}).exit_code, 2);
+  EXPECT_EQ(run_process({liquefy_executable().string(), "plot"}).exit_code, 2);
+  const ProcessResult help = run_process({liquefy_executable().string(), "--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("plot"), std::string::npos);
+  EXPECT_NE(help.out.find("verify"), std::string::npos);
+}
+
+TEST(Executable, VerifyMissingPathIsInputError) {
+  const ProcessResult r = run_process({liquefy_executable().string(), "verify", "/no/such/case.toml"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/no/such/case.toml"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace liquefy::app::testing
