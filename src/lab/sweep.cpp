@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "core/progress.hpp"
 #include "io/csv.hpp"
+#include "io/run_manifest.hpp"
 
 namespace liquefy::lab {
 namespace {
@@ -131,6 +132,13 @@ std::vector<SweepMember> run_sweep(const io::CaseFile& base, const std::vector<S
       const std::size_t i = next.fetch_add(1);
       if (i >= members.size()) return;
       SweepMember& member = members[i];
+      // Each member folder is a run of its own (plots overlay members by their run.json).
+      io::RunManifest manifest;
+      manifest.command = "lab";
+      manifest.result_type = "lab";
+      manifest.case_file = name;
+      manifest.case_name = fmt::format("{} {}", base.name(), member.folder);
+      manifest.overrides = member.overrides;
       RunHooks hooks;
       hooks.cancelled = [] { return cancel::requested(); };
       hooks.on_progress = [&fraction, i](double f) { fraction[i].store(f); };
@@ -141,6 +149,16 @@ std::vector<SweepMember> run_sweep(const io::CaseFile& base, const std::vector<S
         member.done = !member.cancelled;
       } catch (const std::exception& e) {
         member.error = e.what();
+      }
+      manifest.status = member.done ? io::RunStatus::ok
+                        : member.cancelled ? io::RunStatus::interrupted
+                                           : io::RunStatus::failed;
+      manifest.error_message = member.error;
+      manifest.end_time = std::chrono::system_clock::now();
+      try {
+        manifest.write(out_dir / member.folder);
+      } catch (const std::exception& e) {
+        if (member.error.empty()) member.error = e.what();
       }
       fraction[i].store(1.0);
       finished.fetch_add(1);
