@@ -9,20 +9,27 @@
 //   double pressure(const State&);
 //   double trial_stress_norm(const Params&, const State&, const Sym3& d_strain);
 //   bool elastic_predictor(const Params&, State& state, const Sym3& d_strain, double p_min,
-//                          bool& cut_off);        // exact elastic step; false = cannot (halve)
+//                          StepFlags&);           // exact elastic step; false = cannot (halve)
 //   void begin_plastic(const Params&, const State& start, State& trial);  // reversal rules
 //   double yield(const Params&, const State&);    // f, same units as stress
-//   bool plastic_correction(const Params&, State&, double f, double p_min, bool& cut_off);
+//   bool plastic_correction(const Params&, State&, double f, double p_min, StepFlags&);
 //   Mat6 elastic_tangent(const Params&, const State&);
 //   Mat6 elastoplastic_tangent(const Params&, const State&);
 // Nothing here allocates; states are copied by value on the stack.
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "material/update.hpp"
 
 namespace liquefy::material {
+
+/// What a model reports from inside a sub-increment.
+struct StepFlags {
+  bool cut_off = false;          ///< the low-stress cut-off set p = p_min
+  bool normal_fallback = false;  ///< the flow-rule return was ill-posed; a normal correction was used
+};
 
 /// Smallest fraction of the increment a sub-increment may be halved to before giving up.
 inline constexpr int kMaxHalvings = 24;
@@ -56,25 +63,26 @@ bool integrate_substep(const typename M::Params& params, typename M::State& stat
                        const Sym3& d_strain, const IntegrationOptions& options, double p_min,
                        UpdateInfo& info, bool& plastic) {
   const typename M::State start = state;
-  bool cut_off = false;
-  if (!M::elastic_predictor(params, state, d_strain, p_min, cut_off)) return false;
+  StepFlags flags;
+  if (!M::elastic_predictor(params, state, d_strain, p_min, flags)) return false;
   double f = M::yield(params, state);
   double p = M::pressure(state);
   plastic = false;
   if (f <= options.yield_tolerance * p) {
-    info.low_stress_cutoff = info.low_stress_cutoff || cut_off;
+    info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
     return true;
   }
   plastic = true;
   M::begin_plastic(params, start, state);
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     ++info.iterations;
-    if (!M::plastic_correction(params, state, f, p_min, cut_off)) return false;
+    if (!M::plastic_correction(params, state, f, p_min, flags)) return false;
     f = M::yield(params, state);
     p = M::pressure(state);
     if (!std::isfinite(f) || !(p > 0.0)) return false;
     if (std::abs(f) <= options.yield_tolerance * p) {
-      info.low_stress_cutoff = info.low_stress_cutoff || cut_off;
+      info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
+      info.normal_fallback = info.normal_fallback || flags.normal_fallback;
       return true;
     }
   }
@@ -139,7 +147,9 @@ UpdateResult<typename M::State> integrate(const typename M::Params& params,
   }
   result.state = current;
   info.yield_ratio = std::max(f_end, 0.0) / p_end;
-  if (info.substep_cap_hit || info.low_stress_cutoff) info.status = Status::unreliable;
+  if (info.substep_cap_hit || info.low_stress_cutoff || info.normal_fallback) {
+    info.status = Status::unreliable;
+  }
   if (options.tangent == TangentKind::elastic ||
       (options.tangent == TangentKind::elastoplastic && !last_plastic)) {
     result.tangent = M::elastic_tangent(params, current);

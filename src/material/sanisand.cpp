@@ -14,6 +14,8 @@ const double kSqrt6 = std::sqrt(6.0);
 /// Floor of (α − α_in) : n so h = b0 / (α − α_in) : n stays finite right after a reversal
 /// (spec: "guard the denominator"); the response there is nearly elastic, as DM04 intends.
 constexpr double kReversalDistanceFloor = 1e-10;
+/// Relative size below which K_p + ∂f/∂σ:C^e:R counts as cancelled (ill-posed return).
+constexpr double kIllPosedRatio = 1e-2;
 
 double macaulay(double value) { return value > 0.0 ? value : 0.0; }
 
@@ -148,7 +150,7 @@ double SanisandTraits::trial_stress_norm(const Params& params, const State& stat
 }
 
 bool SanisandTraits::elastic_predictor(const Params& params, State& state, const Sym3& d_strain,
-                                       double p_min, bool& cut_off) {
+                                       double p_min, StepFlags& flags) {
   const double p0 = tensor::mean(state.stress);
   const double sqrt_p0 = std::sqrt(p0);
   const double g_coef = shear_modulus_coefficient(params, state.void_ratio);
@@ -160,7 +162,7 @@ bool SanisandTraits::elastic_predictor(const Params& params, State& state, const
   if (sqrt_p_exact * std::abs(sqrt_p_exact) < p_min) {
     // The elastic path would leave p ≥ p_min (or cross zero): spec low-stress treatment.
     sqrt_p1 = std::sqrt(p_min);
-    cut_off = true;
+    flags.cut_off = true;
   }
   // ds = 2G de with G ∝ sqrt(p) varying linearly along the step: the mean of sqrt(p).
   const double mean_sqrt_p = 0.5 * (sqrt_p0 + std::max(sqrt_p_exact, 0.0));
@@ -199,11 +201,21 @@ void SanisandTraits::begin_plastic(const Params& params, const State& start, Sta
 }
 
 bool SanisandTraits::plastic_correction(const Params& params, State& state, double f,
-                                        double p_min, bool& cut_off) {
+                                        double p_min, StepFlags& flags) {
   const SanisandPoint pt = evaluate(params, state);
   // ΔL = f / (∂f/∂σ : C^e : R + K_p)
   const double denominator = pt.df_Ce_R + pt.K_p;
-  if (!(denominator > 0.0) || !std::isfinite(denominator)) return false;
+  if (!std::isfinite(denominator)) return false;
+  if (!(denominator > kIllPosedRatio * (std::abs(pt.K_p) + std::abs(pt.df_Ce_R)))) {
+    // At or beyond the limit of strain controllability (strongly contractive D with a high K)
+    // K_p and ∂f/∂σ:C^e:R cancel: ΔL is undetermined (or negative) and the iteration
+    // diverges. Return along C^e : ∂f/∂σ with the internal variables frozen (Sloan's normal
+    // correction) and say so in the status.
+    const Sym3 ce_df = 2.0 * pt.G * pt.n - pt.K * pt.n_alpha_coef * Sym3::Identity();
+    state.stress -= f / tensor::contract(pt.df_dsigma, ce_df) * ce_df;
+    flags.normal_fallback = true;
+    return tensor::mean(state.stress) > 0.0 && state.stress.allFinite();
+  }
   const double d_lambda = f / denominator;
 
   state.stress -= d_lambda * pt.Ce_R;
@@ -229,7 +241,7 @@ bool SanisandTraits::plastic_correction(const Params& params, State& state, doub
   if (!(p > 0.0) || !state.stress.allFinite()) return false;
   if (p < p_min) {
     state.stress *= p_min / p;  // spec low-stress treatment: p := p_min keeping r
-    cut_off = true;
+    flags.cut_off = true;
   }
   return true;
 }

@@ -11,6 +11,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "material/integrator.hpp"
 #include "material/update.hpp"
 
 namespace liquefy::material {
@@ -128,12 +129,12 @@ struct SanisandTraits {
   static double pressure(const State& state) { return tensor::mean(state.stress); }
   static double trial_stress_norm(const Params&, const State&, const Sym3& d_strain);
   static bool elastic_predictor(const Params&, State&, const Sym3& d_strain, double p_min,
-                                bool& cut_off);
+                                StepFlags& flags);
   static void begin_plastic(const Params&, const State& start, State& trial);
   static double yield(const Params& params, const State& state) {
     return yield_function(params, state.stress, state.alpha);
   }
-  static bool plastic_correction(const Params&, State&, double f, double p_min, bool& cut_off);
+  static bool plastic_correction(const Params&, State&, double f, double p_min, StepFlags& flags);
   static Mat6 elastic_tangent(const Params&, const State&);
   static Mat6 elastoplastic_tangent(const Params&, const State&);
 };

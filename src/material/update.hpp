@@ -10,7 +10,7 @@ namespace liquefy::material {
 
 enum class Status : std::uint8_t {
   ok,          ///< converged within tolerance
-  unreliable,  ///< result usable but a cap was hit (sub-step cap, low-stress cut-off active)
+  unreliable,  ///< result usable but a cap was hit (sub-step cap, low-stress cut-off, normal fallback)
   failed,      ///< no acceptable result; the returned state is the start state
 };
 
@@ -33,6 +33,9 @@ struct UpdateInfo {
   double yield_ratio = 0.0;  ///< final |f|/p (0 for models without a yield surface)
   bool substep_cap_hit = false;
   bool low_stress_cutoff = false;
+  /// A cutting-plane iteration met K_p + ∂f/∂σ:C^e:R ≤ 0 (beyond the limit of strain
+  /// controllability) and returned along C^e:∂f/∂σ instead of the flow rule.
+  bool normal_fallback = false;
   bool plastic = false;
 };
 

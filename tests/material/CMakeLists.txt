@@ -1,3 +1,2 @@
-liquefy_test(NAME material
-  SOURCES test_linear_elastic.cpp test_sanisand.cpp
-  DEPS liquefy::material)
+set(LIQUEFY_MATERIAL_TESTS test_linear_elastic.cpp test_sanisand.cpp test_sanisand_properties.cpp)
+liquefy_test(NAME material SOURCES ${LIQUEFY_MATERIAL_TESTS} DEPS liquefy::material)
