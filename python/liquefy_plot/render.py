@@ -15,6 +15,17 @@ def sweep_members(results_dir):
     return sorted(p for p in Path(results_dir).iterdir() if (p / "run.json").is_file())
 
 
+def member_label(member_dir, run):
+    """Legend entry of a sweep member: what its overrides set ("csr=0.1, e0=0.7"), else its
+    folder name."""
+    overrides = run.get("overrides") or []
+    parts = []
+    for text in overrides:
+        key, _, value = str(text).partition("=")
+        parts.append(f"{key.rsplit('.', 1)[-1]}={value}")
+    return ", ".join(parts) if parts else member_dir.name
+
+
 def _save(fig, out_dir, name):
     """PNG written under a temporary name and renamed, so a figure is never half there."""
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -70,8 +81,11 @@ def render(results_dir, out_dir=None):
         jobs.append((figure.name, lambda f=figure: f.make(results_dir)))
 
     member_types = {}
+    labels = {}
     for member in members:
-        member_types.setdefault(read_run(member).get("result_type"), []).append(member)
+        member_run = read_run(member)
+        labels[member] = member_label(member, member_run)
+        member_types.setdefault(member_run.get("result_type"), []).append(member)
     overlaid = False
     for member_type, paths in member_types.items():
         figures = figures_for(member_type)
@@ -81,7 +95,7 @@ def render(results_dir, out_dir=None):
         for figure in figures:
             name = figure.name if len(member_types) == 1 else f"{member_type}_{figure.name}"
             jobs.append((name, lambda f=figure, p=paths: overlay([f.make(m) for m in p],
-                                                              [m.name for m in p])))
+                                                              [labels[m] for m in p])))
 
     if own is None and not overlaid:
         known = ", ".join(known_result_types()) or "none"

@@ -108,15 +108,24 @@ class Table:
         return axis_label(name)
 
 
-def _number(text):
-    text = text.strip()
-    if text in ("", "nan"):
-        return math.nan
-    return float(text)
+def _numbers(texts):
+    """A column as floats ("" and "nan" are NaN), or None when some cell is text."""
+    values = []
+    for text in texts:
+        text = text.strip()
+        if text in ("", "nan", "NaN"):
+            values.append(math.nan)
+            continue
+        try:
+            values.append(float(text))
+        except ValueError:
+            return None
+    return np.array(values, dtype=float)
 
 
 def read_csv(path):
-    """A numeric CSV file with a header row; '#' lines and blank lines are skipped."""
+    """A CSV file with a header row: numeric columns as float arrays, text columns (a
+    sweep's member folder, a model label) as string arrays. '#' and blank lines skipped."""
     path = Path(path)
     if not path.is_file():
         raise PlotError(f"{path}: results file not found")
@@ -125,16 +134,15 @@ def read_csv(path):
     if not rows:
         raise PlotError(f"{path}: empty file (no header)")
     names = [n.strip() for n in rows[0]]
-    values = []
     for line, row in enumerate(rows[1:], start=2):
         if len(row) != len(names):
             raise PlotError(f"{path}: row {line} has {len(row)} fields, the header {len(names)}")
-        try:
-            values.append([_number(v) for v in row])
-        except ValueError as e:
-            raise PlotError(f"{path}: row {line}: {e}") from None
-    data = np.array(values, dtype=float).reshape(len(values), len(names))
-    return Table(path, names, {n: data[:, i] for i, n in enumerate(names)})
+    columns = {}
+    for i, name in enumerate(names):
+        cells = [row[i] for row in rows[1:]]
+        numbers = _numbers(cells)
+        columns[name] = numbers if numbers is not None else np.array([c.strip() for c in cells])
+    return Table(path, names, columns)
 
 
 def read_run(results_dir):

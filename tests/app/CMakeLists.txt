@@ -4,6 +4,12 @@ liquefy_test(NAME app
   SOURCES test_main.cpp support.cpp test_runner.cpp test_signal.cpp test_cli.cpp test_plot.cpp
   DEPS liquefy::app liquefy::io nlohmann_json::nlohmann_json)
 add_dependencies(test_app liquefy)
+target_compile_definitions(test_app PRIVATE LIQUEFY_EXECUTABLE="$<TARGET_FILE:liquefy>")
+
+# The plotting helpers' own unit tests, with the interpreter `liquefy plot` uses.
+add_test(NAME app.python COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_liquefy_plot.py)
+set_tests_properties(app.python PROPERTIES LABELS app SKIP_RETURN_CODE 77 TIMEOUT 120
+  ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
 
 # Every example runs at its reduced size (its [reduced] overrides) with its checks.
 # `ctest -L examples` runs only these; `ctest -LE examples` skips them.

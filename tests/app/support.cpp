@@ -143,10 +143,6 @@ fs::path source_dir() {
   return dir != nullptr ? fs::path(dir) : fs::current_path();
 }
 
-fs::path liquefy_executable() {
-  const char* dir = std::getenv("LIQUEFY_BINARY_DIR");
-  if (dir == nullptr) throw std::runtime_error("LIQUEFY_BINARY_DIR is not set (run through ctest)");
-  return fs::path(dir) / "src" / "app" / "liquefy";
-}
+fs::path liquefy_executable() { return LIQUEFY_EXECUTABLE; }
 
 }  // namespace liquefy::app::testing

@@ -48,7 +48,7 @@ struct ProcessResult {
 ProcessResult run_process(const std::vector<std::string>& argv,
                           const std::vector<std::string>& extra_env = {});
 
-/// The liquefy executable of this build tree (LIQUEFY_BINARY_DIR).
+/// The liquefy executable of this build tree.
 std::filesystem::path liquefy_executable();
 std::filesystem::path source_dir();
 
