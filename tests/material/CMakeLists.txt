@@ -1,2 +1,3 @@
-set(LIQUEFY_MATERIAL_TESTS test_linear_elastic.cpp test_sanisand.cpp test_sanisand_properties.cpp)
+set(LIQUEFY_MATERIAL_TESTS test_linear_elastic.cpp test_sanisand.cpp test_sanisand_properties.cpp
+  test_sanisand_features.cpp)
 liquefy_test(NAME material SOURCES ${LIQUEFY_MATERIAL_TESTS} DEPS liquefy::material)
