@@ -1,0 +1,106 @@
+// Integration accuracy (spec 01 verification): iso-error maps of one strain increment and
+// convergence of a drained triaxial curve in the sub-stepping tolerance ε_s.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "material/sanisand_table.hpp"
+#include "triaxial_driver.hpp"
+
+using namespace liquefy;
+using namespace liquefy::material;
+using namespace liquefy::material::testing;
+
+namespace {
+constexpr double kNoSubstepping = std::numeric_limits<double>::infinity();
+
+/// Stress after one axisymmetric increment (Δε_a axial, Δε_r radial) from `start`.
+Sym3 one_increment(const SanisandParams& params, const SanisandState& start, double d_axial,
+                   double d_radial, double substep_tolerance) {
+  const Sym3 d_eps = tensor::from_components(d_radial, d_radial, d_axial, 0, 0, 0);
+  const auto result = update(params, start, d_eps, {.substep_tolerance = substep_tolerance});
+  EXPECT_NE(result.info.status, Status::failed);
+  return result.state.stress;
+}
+
+/// The spec's reference: the same increment in sub-increments of at most 1e-7.
+Sym3 reference_increment(const SanisandParams& params, const SanisandState& start,
+                         double d_axial, double d_radial) {
+  const int pieces = static_cast<int>(std::ceil(std::max(std::abs(d_axial), std::abs(d_radial)) / 1e-7));
+  const Sym3 d_eps = tensor::from_components(d_radial, d_radial, d_axial, 0, 0, 0) / pieces;
+  SanisandState state = start;
+  for (int i = 0; i < pieces; ++i) {
+    state = update(params, state, d_eps, {.substep_tolerance = kNoSubstepping,
+                                          .yield_tolerance = 1e-12}).state;
+  }
+  return state.stress;
+}
+
+double relative_error(const Sym3& sigma, const Sym3& reference) {
+  return tensor::norm(sigma - reference) / tensor::norm(reference);
+}
+}  // namespace
+
+// Ottawa F-65, p0 = 100 kPa, e0 = 0.555 (spec iso-error map), on a coarse grid.
+TEST(SanisandAccuracy, IsoErrorMapWithinOnePercentUpTo1e4) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
+  const SanisandState start = sanisand_initial_state(params, isotropic(100e3), 0.555);
+  const double grid[] = {-1e-3, -1e-4, -5e-5, 0.0, 5e-5, 1e-4, 1e-3};
+  double worst_small = 0.0, worst_large_substepped = 0.0, worst_large_plain = 0.0;
+  for (double d_axial : grid) {
+    for (double d_radial : grid) {
+      if (d_axial == 0.0 && d_radial == 0.0) continue;
+      const Sym3 reference = reference_increment(params, start, d_axial, d_radial);
+      const double substepped =
+          relative_error(one_increment(params, start, d_axial, d_radial, 1e-3), reference);
+      const double plain =
+          relative_error(one_increment(params, start, d_axial, d_radial, kNoSubstepping), reference);
+      const bool small = std::max(std::abs(d_axial), std::abs(d_radial)) <= 1e-4;
+      if (small) {
+        worst_small = std::max(worst_small, substepped);
+      } else {
+        worst_large_substepped = std::max(worst_large_substepped, substepped);
+        worst_large_plain = std::max(worst_large_plain, plain);
+      }
+    }
+  }
+  std::printf("iso-error: worst delta (eps_s=1e-3, |de|<=1e-4) = %.2e; |de| = 1e-3: "
+              "eps_s=1e-3 %.2e, no sub-stepping %.2e\n",
+              worst_small, worst_large_substepped, worst_large_plain);
+  EXPECT_LT(worst_small, 0.01);
+  EXPECT_LT(worst_large_substepped, 0.01);
+  EXPECT_GT(worst_large_plain, 2.0 * worst_large_substepped) << "sub-stepping must pay off";
+}
+
+// Spec: drained triaxial, Ottawa F-65, p0 = 200 kPa, e0 = 0.555, increments 1e-4 to 10 %,
+// ε_s = 1e-1, 1e-2, 1e-3: the curves converge.
+TEST(SanisandAccuracy, DrainedCurveConvergesInSubstepTolerance) {
+  const MaterialModel model = sanisand_from_table("ottawa-f65", {}, {.sf = false});
+  auto curve = [&](double tolerance) {
+    std::vector<double> q;
+    TriaxialStep step{initial_state(model, isotropic(200e3), 0.555), {}, 0, 0};
+    for (int i = 0; i < 1000; ++i) {
+      step = drained_step(model, step, 1e-4, 200e3, {.substep_tolerance = tolerance});
+      EXPECT_NE(step.info.status, Status::failed);
+      q.push_back(q_of(step.state));
+    }
+    return q;
+  };
+  const std::vector<double> reference = curve(1e-4);
+  double q_max = 0.0;
+  for (double q : reference) q_max = std::max(q_max, q);
+  auto error = [&](double tolerance) {
+    const std::vector<double> q = curve(tolerance);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < q.size(); ++i) worst = std::max(worst, std::abs(q[i] - reference[i]));
+    return worst / q_max;
+  };
+  const double e1 = error(1e-1), e2 = error(1e-2), e3 = error(1e-3);
+  std::printf("drained curve error vs eps_s=1e-4: 1e-1 %.2e, 1e-2 %.2e, 1e-3 %.2e\n", e1, e2, e3);
+  EXPECT_LT(e2, e1);
+  EXPECT_LT(e3, e2);
+  EXPECT_LT(e3, 0.005);
+}
