@@ -1,4 +1,7 @@
-# The DEM engine needs core only; the case-file front end (case_reader.cpp) also needs io.
-set(LIQUEFY_DEM_SOURCES contact_law.cpp simulation.cpp)
-liquefy_module(NAME dem SOURCES ${LIQUEFY_DEM_SOURCES} DEPS liquefy::core OpenMP::OpenMP_CXX)
+# The DEM engine: core for tensors and errors, io for CSV, checkpoints written atomically and
+# case files.
+liquefy_module(NAME dem
+  SOURCES contact_law.cpp simulation.cpp sample.cpp measures.cpp protocol.cpp checkpoint.cpp
+    vtk_output.cpp run.cpp case_reader.cpp
+  DEPS liquefy::core liquefy::io OpenMP::OpenMP_CXX fmt::fmt)
 target_compile_options(liquefy_dem PRIVATE -O3)

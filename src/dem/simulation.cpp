@@ -11,7 +11,14 @@ namespace liquefy::dem {
 namespace {
 constexpr std::size_t wall_chunk = 512;  // fixed so the wall-force sum order never changes
 
-int thread_count(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
+// Below this many particles per thread, fork/join costs more than the work it shares.
+constexpr std::size_t particles_per_thread = 1000;
+// An explicit request is honoured (tests compare thread counts on small samples).
+int threads_for(int requested, std::size_t particles) {
+  if (requested > 0) return requested;
+  const int cap = static_cast<int>(std::max<std::size_t>(1, particles / particles_per_thread));
+  return std::min(omp_get_max_threads(), cap);
+}
 }  // namespace
 
 std::uint32_t Particles::add(const V3& x, double r, double density, const V3& v, const V3& w) {
@@ -81,7 +88,7 @@ bool Simulation::needs_rebuild() const {
   int exceeded = 0;
   const V3* x = particles.position.data();
   const V3* ref = reference_.data();
-#pragma omp parallel for num_threads(thread_count(options_.threads)) reduction(| : exceeded) schedule(static)
+#pragma omp parallel for num_threads(threads_for(options_.threads, particles.size())) reduction(| : exceeded) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const V3 d = x[i] - ref[i];
     exceeded |= dot(d, d) > limit2 ? 1 : 0;
@@ -153,7 +160,7 @@ void Simulation::rebuild_pairs() {
         }
       }
     };
-    const int threads = thread_count(options_.threads);
+    const int threads = threads_for(options_.threads, particles.size());
     std::vector<std::uint32_t> count(n + 1, 0);
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
@@ -229,7 +236,7 @@ void Simulation::compute_forces() {
   const ContactLaw law = law_;
   const Particles& P = particles;
   Pairs& Q = pairs_;
-  const int threads = thread_count(options_.threads);
+  const int threads = threads_for(options_.threads, particles.size());
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (std::size_t p = 0; p < m; ++p) {
     const std::uint32_t a = Q.i[p], b = Q.j[p];
@@ -259,7 +266,7 @@ void Simulation::gather_forces() {
   const NormalLaw normal = law_.normal;
   Particles& P = particles;
   const Pairs& Q = pairs_;
-  const int threads = thread_count(options_.threads);
+  const int threads = threads_for(options_.threads, particles.size());
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (std::size_t c = 0; c < chunks; ++c) {
     std::array<double, 6> wall_force{};
@@ -322,8 +329,11 @@ void Simulation::update_servos() {
     if (w.control != WallControl::stress) continue;
     const double stress = w.force / wall_area(w.axis);
     // Too much stress pushes the wall outwards: +axis for the upper wall, -axis for the lower.
-    const double outward = std::clamp(w.servo_gain * (stress - w.target_stress), -w.servo_max_speed,
-                                      w.servo_max_speed);
+    const double error = stress - w.target_stress;
+    const double speed = w.servo_gain > 0.0
+                             ? w.servo_gain * error
+                             : error * wall_area(w.axis) / (std::max(w.contacts, 1) * law_.normal.k * w.servo_relax_time);
+    const double outward = std::clamp(speed, -w.servo_max_speed, w.servo_max_speed);
     w.velocity = w.side == 1 ? outward : -outward;
   }
 }
@@ -333,7 +343,7 @@ void Simulation::step() {
   const double half = 0.5 * dt;
   const std::size_t n = particles.size();
   Particles& P = particles;
-  const int threads = thread_count(options_.threads);
+  const int threads = threads_for(options_.threads, particles.size());
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     P.velocity[i] += (half * P.inv_mass[i]) * P.force[i];

@@ -39,7 +39,11 @@ struct Wall {
   double velocity = 0.0;  ///< along +e_axis [m/s]
   WallControl control = WallControl::velocity;
   double target_stress = 0.0;   ///< servo target [Pa], compression positive
-  double servo_gain = 0.0;      ///< wall speed per stress error [m/s/Pa]
+  double servo_gain = 0.0;      ///< wall speed per stress error [m/s/Pa]; 0: adaptive (below)
+  /// Adaptive servo: speed = stress error * area / (contacts * k_n) / servo_relax_time, i.e.
+  /// the wall closes the overlap error of its own contacts in this time. Tens of contact
+  /// durations keep the wall slower than the grains' response (no servo oscillation).
+  double servo_relax_time = 0.0;
   double servo_max_speed = 0.0; ///< bound of the servo speed [m/s]
   double force = 0.0;           ///< normal force the particles exert on it, last step [N]
   int contacts = 0;             ///< particle contacts, last step
@@ -82,6 +86,7 @@ class Simulation {
   double dt() const { return options_.dt; }
   void set_dt(double dt) { options_.dt = dt; }
   double skin() const { return options_.skin; }
+  void set_skin(double skin) { options_.skin = skin; }
   void set_threads(int threads) { options_.threads = threads; }
 
   double time = 0.0;

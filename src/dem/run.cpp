@@ -1,0 +1,303 @@
+#include "dem/run.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "core/cancel.hpp"
+#include "core/error.hpp"
+#include "core/progress.hpp"
+#include "dem/measures.hpp"
+#include "dem/vtk_output.hpp"
+#include "io/csv.hpp"
+
+namespace liquefy::dem {
+
+double shortest_contact_duration(const ContactParams& contact, const Particles& particles) {
+  if (particles.size() == 0) return 0.0;
+  // The lightest pair has the shortest duration: the two largest inverse masses.
+  double a = 0.0, b = 0.0;
+  for (const double inv : particles.inv_mass) {
+    if (inv > a) {
+      b = a;
+      a = inv;
+    } else if (inv > b) {
+      b = inv;
+    }
+  }
+  if (b == 0.0) b = a;
+  const double m_ij = 1.0 / (a + b);
+  return contact_duration(contact.k_n, gamma_n_from_restitution(contact.e_n, contact.k_n, m_ij), m_ij);
+}
+
+std::optional<std::string> check_time_step(double dt, double t_c, const std::string& key) {
+  if (dt > t_c / 5.0)
+    throw input_error("time step above the stability bound of the contact law",
+                      {.key = key, .value = fmt::format("{:.4g} s", dt),
+                       .allowed = fmt::format("<= t_c/5 = {:.4g} s (t_c = {:.4g} s; recommended <= t_c/20)", t_c / 5.0, t_c)});
+  if (dt > t_c / 20.0)
+    return fmt::format("warning: time step {:.4g} s exceeds t_c/20 = {:.4g} s (t_c = {:.4g} s); contacts are "
+                       "resolved with fewer than 20 steps",
+                       dt, t_c / 20.0, t_c);
+  return std::nullopt;
+}
+
+Prepared prepare(const RunConfig& config) {
+  Prepared out;
+  out.sim = std::make_unique<Simulation>(config.contact, EngineOptions{.dt = 1e-8, .skin = 1e-4, .threads = config.threads});
+  Simulation& sim = *out.sim;
+  out.rng = Rng(config.sample.seed);
+  out.protocol = Protocol(config.protocol);
+  if (config.sample.source == SampleSource::checkpoint) {
+    load_checkpoint(config.sample.file, sim, out.extras);
+    out.rng.set_state(out.extras.rng);
+    out.protocol.state() = out.extras.protocol;
+    out.restarted = true;
+    return out;
+  }
+  const std::string source = config.sample.source == SampleSource::file ? config.sample.file.string() : "sample.lattice";
+  if (config.sample.source == SampleSource::lattice) {
+    generate_lattice(sim, config.sample.lattice, out.rng);
+  } else {
+    const std::vector<ParticleRecord> records = read_particle_file(config.sample.file);
+    V3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    for (const ParticleRecord& r : records) {
+      sim.particles.add({r.x, r.y, r.z}, r.radius, config.sample.lattice.density, {r.vx, r.vy, r.vz});
+      lo = {std::min(lo.x, r.x - r.radius), std::min(lo.y, r.y - r.radius), std::min(lo.z, r.z - r.radius)};
+      hi = {std::max(hi.x, r.x + r.radius), std::max(hi.y, r.y + r.radius), std::max(hi.z, r.z + r.radius)};
+    }
+    sim.set_box(config.sample.box_lo.value_or(lo), config.sample.box_hi.value_or(hi));
+  }
+  const double t_c = shortest_contact_duration(config.contact, sim.particles);
+  const double dt = config.dt > 0.0 ? config.dt : config.dt_fraction * t_c;
+  if (auto warning = check_time_step(dt, t_c, config.dt > 0.0 ? "engine.dt" : "engine.dt_fraction"))
+    out.warnings.push_back(*warning);
+  sim.set_dt(dt);
+  const double r_min = *std::min_element(sim.particles.radius.begin(), sim.particles.radius.end());
+  sim.set_skin(config.skin > 0.0 ? config.skin : 0.5 * r_min);
+  validate_initial_state(sim, config.sample.allowed_overlap, source);
+  out.extras.next_record_time = 0.0;
+  return out;
+}
+
+namespace {
+
+std::vector<std::string> series_columns() {
+  std::vector<std::string> c = {"time_s", "phase", "cycles", "sxx_kpa", "syy_kpa", "szz_kpa", "sxy_kpa", "syz_kpa",
+                                "sxz_kpa", "p_kpa", "q_kpa", "wall_x_kpa", "wall_y_kpa", "wall_z_kpa",
+                                "p_wall_kpa", "q_wall_kpa", "eps_xx", "eps_yy", "eps_zz", "eps_q", "r_u",
+                                "z_1", "z_2", "z_3", "z_4", "floaters_1", "floaters_2", "floaters_3", "floaters_4"};
+  for (int k = 0; k <= max_histogram_contacts; ++k) c.push_back(fmt::format("n_{}", k));
+  for (const char* name : {"fabric_xx", "fabric_yy", "fabric_zz", "a_c", "a_n", "a_t", "anisotropy_q_over_p",
+                           "q_over_p", "tangent_g_mpa", "contacts", "sliding_fraction", "kinetic_energy_j",
+                           "mean_speed_m_s", "mean_angular_speed_rad_s", "solid_fraction", "void_ratio",
+                           "volume_m3", "l_x_m", "l_y_m", "l_z_m", "volume_error"})
+    c.emplace_back(name);
+  return c;
+}
+
+class Recorder {
+ public:
+  Recorder(const std::filesystem::path& dir, CheckpointExtras& extras)
+      : series_(dir / "dem.csv", series_columns()),
+        halves_(dir / "half_cycles.csv", {"half_cycle", "start_s", "end_s", "delta_eps_q", "semifluid_time_s",
+                                          "semifluid_eps_q", "semifluid_fraction"}),
+        extras_(extras) {}
+
+  void record(const Simulation& sim, const Protocol& protocol) {
+    const Measures m = measure(sim);
+    const ProtocolState& st = protocol.state();
+    const bool shearing = st.phase == Phase::shear || (st.phase == Phase::done && st.volume0 > 0.0);
+    const std::array<double, 3> e = protocol.strains(sim);
+    const double eps_q = shearing ? (2.0 / 3.0) * (e[2] - 0.5 * (e[0] + e[1])) : 0.0;
+    const double nan = std::nan("");
+    double g = nan;
+    if (shearing && std::fabs(eps_q - extras_.last_eps_q) > 1e-12)
+      g = (m.q - extras_.last_q) / (3.0 * (eps_q - extras_.last_eps_q)) / 1e6;
+    extras_.last_q = m.q;
+    extras_.last_eps_q = eps_q;
+    const double p0 = st.p0;
+    std::vector<double> row = {sim.time, static_cast<double>(st.phase), protocol.cycles(),
+                               m.stress(0, 0) / 1e3, m.stress(1, 1) / 1e3, m.stress(2, 2) / 1e3,
+                               m.stress(0, 1) / 1e3, m.stress(1, 2) / 1e3, m.stress(0, 2) / 1e3,
+                               m.p / 1e3, m.q / 1e3, m.wall_stress[0] / 1e3, m.wall_stress[1] / 1e3,
+                               m.wall_stress[2] / 1e3, m.p_wall / 1e3, m.q_wall / 1e3,
+                               shearing ? e[0] : 0.0, shearing ? e[1] : 0.0, shearing ? e[2] : 0.0, eps_q,
+                               shearing && p0 > 0 ? (m.q / 3.0 + p0 - m.p) / p0 : nan,
+                               m.z[0], m.z[1], m.z[2], m.z[3],
+                               m.floaters[0], m.floaters[1], m.floaters[2], m.floaters[3]};
+    for (const std::size_t h : m.histogram) row.push_back(static_cast<double>(h));
+    const double volume_error = shearing ? sim.box_volume() / st.volume0 - 1.0 : nan;
+    for (const double v : {m.fabric(0, 0), m.fabric(1, 1), m.fabric(2, 2), m.a_c, m.a_n, m.a_t,
+                           m.anisotropy_prediction, m.p > 0 ? m.q / m.p : nan, g,
+                           static_cast<double>(m.contacts), m.sliding_fraction, m.kinetic_energy, m.mean_speed,
+                           m.mean_angular_speed, m.solid_fraction, m.void_ratio, m.volume, sim.box_length(0),
+                           sim.box_length(1), sim.box_length(2), volume_error})
+      row.push_back(v);
+    series_.row(row);
+    last_ = m;
+  }
+  void half_cycle(const HalfCycle& h) {
+    const double duration = h.end_time - h.start_time;
+    halves_.row({static_cast<double>(h.index), h.start_time, h.end_time, h.strain_increment, h.semifluid_time,
+                 h.semifluid_strain, duration > 0 ? h.semifluid_time / duration : 0.0});
+  }
+  void finalize() {
+    series_.finalize();
+    halves_.finalize();
+  }
+  const Measures& last() const { return last_; }
+
+ private:
+  io::CsvWriter series_;
+  io::CsvWriter halves_;
+  CheckpointExtras& extras_;
+  Measures last_;
+};
+
+}  // namespace
+
+RunSummary run(const RunConfig& config, const std::filesystem::path& out_dir, bool quiet) {
+  RunSummary summary;
+  Prepared prep = prepare(config);
+  Simulation& sim = *prep.sim;
+  Protocol& protocol = prep.protocol;
+  CheckpointExtras& extras = prep.extras;
+  summary.warnings = prep.warnings;
+  auto say = [&](const std::string& line) {
+    if (!quiet) std::fprintf(stdout, "%s\n", line.c_str());
+  };
+  for (const std::string& w : summary.warnings) std::fprintf(stderr, "%s\n", w.c_str());
+  std::filesystem::create_directories(out_dir);
+  protocol.set_contact_duration(shortest_contact_duration(sim.contact_params(), sim.particles));
+  if (!prep.restarted) {
+    sim.initialize();
+    protocol.begin(sim);
+    write_particle_file(out_dir / "initial_particles.txt", sim);
+  } else {
+    protocol.begin(sim);
+  }
+  const double t_c = shortest_contact_duration(sim.contact_params(), sim.particles);
+  say(fmt::format("dem: {} particles, dt = {:.4g} s (t_c/{:.1f}), skin = {:.4g} m, phase {}", sim.particles.size(),
+                  sim.dt(), t_c / sim.dt(), sim.skin(), to_string(protocol.state().phase)));
+
+  Recorder recorder(out_dir, extras);
+  std::optional<VtkSeries> vtk;
+  if (config.output.vtk) vtk.emplace(out_dir / "vtk");
+  auto snapshot = [&] {
+    if (vtk) vtk->write(sim, extras.vtk_index++);
+  };
+  auto checkpoint = [&](const std::filesystem::path& path) {
+    extras.rng = prep.rng.state();
+    extras.protocol = protocol.state();
+    save_checkpoint(path, sim, extras);
+  };
+  if (!prep.restarted) {
+    recorder.record(sim, protocol);
+    extras.next_record_time = sim.time + config.output.record_interval;
+    extras.next_vtk_time = config.output.vtk_interval > 0 ? sim.time + config.output.vtk_interval : 1e300;
+    extras.next_checkpoint_time = config.output.checkpoint_interval > 0 ? sim.time + config.output.checkpoint_interval : 1e300;
+    snapshot();
+  }
+
+  Progress progress("dem", std::max(1, config.protocol.max_cycles), "cycles", {.quiet = quiet});
+  const auto start = std::chrono::steady_clock::now();
+  const std::uint64_t start_steps = sim.steps;
+  double stress_check = std::nan("");
+  while (!protocol.done()) {
+    if ((sim.steps & 255u) == 0 && cancel::requested()) {
+      summary.interrupted = true;
+      break;
+    }
+    const Phase before = protocol.state().phase;
+    const StepEvents ev = protocol.advance(sim);
+    if (ev.phase_changed) {
+      const Measures m = measure(sim);
+      recorder.record(sim, protocol);
+      const Phase now = protocol.state().phase;
+      say(fmt::format("dem: t = {:.6g} s: {} -> {}; p = {:.4g} kPa (walls {:.4g} kPa), e = {:.4f}, z = {:.3f}",
+                      sim.time, to_string(before), to_string(now), m.p / 1e3, m.p_wall / 1e3, m.void_ratio, m.z[0]));
+      if (now == Phase::shear) {
+        stress_check = m.p_wall > 0 ? m.p / m.p_wall - 1.0 : std::nan("");
+        write_particle_file(out_dir / "prepared_particles.txt", sim);
+        checkpoint(out_dir / "prepared.ckpt");
+        const double inertial = protocol.inertial_number(sim);
+        say(fmt::format("dem: shearing at v_z = {:.4g} m/s: inertial number I = {:.3g}", config.protocol.v_z, inertial));
+        summary.quantities["inertial_number"] = inertial;
+        if (inertial > 1e-4) {
+          const std::string w = fmt::format(
+              "warning: inertial number I = {:.3g} > 1e-4 (protocol.v_z = {:.4g} m/s): shearing is not quasi-static",
+              inertial, config.protocol.v_z);
+          std::fprintf(stderr, "%s\n", w.c_str());
+          summary.warnings.push_back(w);
+        }
+        snapshot();
+      }
+    }
+    if (ev.half_cycle_finished) recorder.half_cycle(ev.half_cycle);
+    if (ev.liquefied)
+      say(fmt::format("dem: liquefaction (p <= {} p0) at N = {:.1f}, t = {:.6g} s", config.protocol.liquefaction_ratio,
+                      protocol.cycles(), sim.time));
+    if (sim.time >= extras.next_record_time) {
+      recorder.record(sim, protocol);
+      extras.next_record_time += config.output.record_interval;
+      progress.update(protocol.cycles());
+    }
+    if (sim.time >= extras.next_vtk_time) {
+      snapshot();
+      extras.next_vtk_time += config.output.vtk_interval;
+    }
+    if (sim.time >= extras.next_checkpoint_time) {
+      checkpoint(out_dir / "checkpoint.ckpt");
+      extras.next_checkpoint_time += config.output.checkpoint_interval;
+    }
+  }
+  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.steps = sim.steps - start_steps;
+  summary.particles = sim.particles.size();
+  recorder.record(sim, protocol);
+  snapshot();
+  if (summary.interrupted || config.output.final_checkpoint) checkpoint(out_dir / "checkpoint.ckpt");
+  recorder.finalize();
+  progress.finish(summary.interrupted ? "interrupted" : "done");
+  summary.stop_reason = summary.interrupted ? "interrupted (checkpoint.ckpt written)" : protocol.stop_reason();
+  say(fmt::format("dem: stopped: {}; {} steps in {:.3g} s ({:.3g} M particle-steps/s)", summary.stop_reason,
+                  summary.steps, summary.wall_seconds,
+                  summary.wall_seconds > 0 ? static_cast<double>(summary.steps * summary.particles) / summary.wall_seconds / 1e6 : 0.0));
+
+  const ProtocolState& st = protocol.state();
+  const Measures& m = recorder.last();
+  auto& q = summary.quantities;
+  q["particles"] = static_cast<double>(summary.particles);
+  q["steps"] = static_cast<double>(summary.steps);
+  q["wall_seconds"] = summary.wall_seconds;
+  if (summary.wall_seconds > 0)
+    q["particle_steps_per_second"] = static_cast<double>(summary.steps * summary.particles) / summary.wall_seconds;
+  q["dt_s"] = sim.dt();
+  q["final.time_s"] = sim.time;
+  q["final.p_kpa"] = m.p / 1e3;
+  q["final.q_kpa"] = m.q / 1e3;
+  q["final.z_4"] = m.z[3];
+  q["final.floaters_4"] = m.floaters[3];
+  q["final.void_ratio"] = m.void_ratio;
+  q["final.solid_fraction"] = m.solid_fraction;
+  if (st.volume0 > 0.0) {
+    q["e0"] = st.e0;
+    q["z0"] = st.z0;
+    q["p0_kpa"] = st.p0 / 1e3;
+    q["cycles"] = protocol.cycles();
+    q["half_cycles"] = st.half_cycles;
+    q["liquefactions"] = st.liquefactions;
+    q["max_volume_error"] = st.max_abs_volume_error;
+    q["final.eps_q"] = st.eps_q;
+    q["final.r_u"] = st.p0 > 0 ? (m.q / 3.0 + st.p0 - m.p) / st.p0 : 0.0;
+    if (st.first_liquefaction_cycles >= 0.0) q["cycles_to_liquefaction"] = st.first_liquefaction_cycles;
+  }
+  if (std::isfinite(stress_check)) q["prepared.contact_vs_wall_p_error"] = std::fabs(stress_check);
+  return summary;
+}
+
+}  // namespace liquefy::dem
