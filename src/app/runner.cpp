@@ -77,7 +77,7 @@ CreatedFolders prepare_output_dir(const fs::path& dir) {
     writable = file.good();
   }
   fs::remove(probe, ec);
-  if (!writable || access(dir.c_str(), W_OK) != 0) {
+  if (!writable) {
     folders.remove_if_empty();
     throw output_error(dir, "the output folder is not writable");
   }
@@ -284,7 +284,7 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
     outcome.exit_code = report_current_exception(err, &outcome.error_message);
     outcome.status = io::RunStatus::failed;
     folders.remove_if_empty();
-    if (!folders.created.empty() || request.out_dir.empty()) outcome.out_dir.clear();
+    outcome.out_dir.clear();  // no run took place, so there is no results folder to point at
     outcome.wall_seconds = seconds_between(start, std::chrono::system_clock::now());
     return outcome;
   }

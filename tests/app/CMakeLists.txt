@@ -18,9 +18,9 @@ foreach(example ${LIQUEFY_EXAMPLES})
   get_filename_component(stem ${example} NAME_WE)
   get_filename_component(folder ${example} DIRECTORY)
   get_filename_component(folder ${folder} NAME)
-  set(out ${PROJECT_BINARY_DIR}/example-runs/${folder}-${stem})
+  # verify names each run <folder>-<case>, so all examples can share one root.
   add_test(NAME example.${folder}.${stem}
-    COMMAND liquefy verify --reduced ${example} --out ${out} --quiet
+    COMMAND liquefy verify --reduced ${example} --out ${PROJECT_BINARY_DIR}/example-runs --quiet
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(example.${folder}.${stem} PROPERTIES LABELS examples TIMEOUT 600)
 endforeach()
