@@ -40,6 +40,8 @@ function(liquefy_test)
     TEST_FILTER "-Long*:*.Long*"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_NAME};${T_LABELS}"
-    ENVIRONMENT "LIQUEFY_SOURCE_DIR=${PROJECT_SOURCE_DIR};LIQUEFY_BINARY_DIR=${PROJECT_BINARY_DIR}"
+    # One variable only: gtest_discover_tests splits a list value into separate properties.
+    # Tests that need build outputs get their paths as compile definitions instead.
+    ENVIRONMENT "LIQUEFY_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
     DISCOVERY_TIMEOUT 60)
 endfunction()
