@@ -1,0 +1,325 @@
+// Many-particle tests on a 64-sphere sample (soft grains so the whole protocol runs in
+// about a second): energy conservation, contact stress vs wall stress, the constant-volume
+// protocol, restart and thread-count identity, and the bad-input messages.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "dem/checkpoint.hpp"
+#include "dem/measures.hpp"
+#include "dem/run.hpp"
+
+using namespace liquefy;
+using namespace liquefy::dem;
+
+namespace {
+
+RunConfig tiny_config() {
+  RunConfig c;
+  c.sample.lattice.nx = c.sample.lattice.ny = c.sample.lattice.nz = 4;
+  c.sample.seed = 3;
+  c.contact.k_n = 1e5;
+  c.threads = 1;
+  c.protocol.mu_compress = 0.3;
+  c.protocol.servo_max_speed = 0.5;
+  c.protocol.static_speed = 1e-4;
+  c.protocol.static_angular_speed = 0.1;
+  c.protocol.static_sliding_fraction = 0.05;
+  c.protocol.stress_tolerance = 0.01;
+  c.protocol.v_z = 0.02;
+  c.protocol.q_amp = 10e3;
+  c.protocol.max_cycles = 10;
+  return c;
+}
+
+struct TestRun {
+  std::unique_ptr<Simulation> sim;
+  Protocol protocol{ProtocolConfig{}};
+};
+
+TestRun start(const RunConfig& c) {
+  Prepared p = prepare(c);
+  TestRun r{std::move(p.sim), p.protocol};
+  r.protocol.set_contact_duration(shortest_contact_duration(c.contact, r.sim->particles));
+  r.sim->initialize();
+  r.protocol.begin(*r.sim);
+  return r;
+}
+
+// The prepared (compressed, static) tiny sample, computed once and copied by each test.
+const TestRun& prepared() {
+  static const TestRun run = [] {
+    TestRun r = start(tiny_config());
+    while (r.protocol.state().phase != Phase::shear) r.protocol.advance(*r.sim);
+    return r;
+  }();
+  return run;
+}
+
+TestRun copy(const TestRun& r) { return {std::make_unique<Simulation>(*r.sim), r.protocol}; }
+
+bool same_bits(const std::vector<V3>& a, const std::vector<V3>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(V3)) == 0;
+}
+bool same_state(const Simulation& a, const Simulation& b) {
+  const auto& ha = a.pairs().history;
+  const auto& hb = b.pairs().history;
+  return same_bits(a.particles.position, b.particles.position) && same_bits(a.particles.velocity, b.particles.velocity) &&
+         same_bits(a.particles.angular_velocity, b.particles.angular_velocity) && ha.size() == hb.size() &&
+         std::memcmp(ha.data(), hb.data(), ha.size() * sizeof(ContactHistory)) == 0 &&
+         std::memcmp(a.walls.data(), b.walls.data(), sizeof(a.walls)) == 0;
+}
+
+std::filesystem::path temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("liquefy_dem_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// Kinetic plus normal-spring energy (frictionless, undamped law: no other stores).
+double total_energy(const Simulation& sim) {
+  const Particles& P = sim.particles;
+  double e = 0.0;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    e += 0.5 * P.mass(i) * dot(P.velocity[i], P.velocity[i]);
+    e += 0.5 / P.inv_inertia[i] * dot(P.angular_velocity[i], P.angular_velocity[i]);
+    for (int a = 0; a < 3; ++a) {
+      const double lo = P.radius[i] - (P.position[i][a] - sim.walls[2 * a].position);
+      const double hi = P.radius[i] - (sim.walls[2 * a + 1].position - P.position[i][a]);
+      if (lo > 0) e += 0.5 * sim.contact_params().k_n * lo * lo;
+      if (hi > 0) e += 0.5 * sim.contact_params().k_n * hi * hi;
+    }
+  }
+  const auto& Q = sim.pairs();
+  for (std::size_t k = 0; k < Q.size(); ++k) {
+    const double h = P.radius[Q.i[k]] + P.radius[Q.j[k]] - norm(P.position[Q.i[k]] - P.position[Q.j[k]]);
+    if (h > 0) e += 0.5 * sim.contact_params().k_n * h * h;
+  }
+  return e;
+}
+
+}  // namespace
+
+TEST(Engine, EnergyIsConservedWithoutDamping) {
+  ContactParams p;
+  p.k_n = 1e5;
+  p.e_n = 1.0 - 1e-12;  // gamma_n -> 0
+  p.mu_s = 0.0;
+  p.rolling = p.torsion = false;
+  p.repulsive_only = false;
+  // A hot gas of 64 spheres in a tight box: pair and wall collisions.
+  Rng rng(11);
+  LatticeSpec spec;
+  spec.nx = spec.ny = spec.nz = 4;
+  spec.spacing_factor = 2.01;
+  spec.max_speed = 1.0;
+  Simulation sim(p, {.dt = 1e-7, .skin = 1e-4, .threads = 1});
+  generate_lattice(sim, spec, rng);
+  const double t_c = shortest_contact_duration(p, sim.particles);
+  sim.set_dt(t_c / 50.0);
+  sim.initialize();
+  const double e0 = total_energy(sim);
+  std::size_t collisions_seen = 0;
+  double worst = 0.0;
+  for (int s = 0; s < 40000; ++s) {
+    sim.step();
+    collisions_seen += sim.contact_count();
+    if (s % 100 == 0) worst = std::max(worst, std::fabs(total_energy(sim) / e0 - 1.0));
+  }
+  EXPECT_GT(collisions_seen, 2000u);  // contact-steps: about a hundred collisions of ~50 steps
+  // Velocity Verlet: bounded, O(dt^2) energy error, no secular drift.
+  EXPECT_LT(worst, 2e-3);
+  EXPECT_LT(std::fabs(total_energy(sim) / e0 - 1.0), 2e-3);
+}
+
+TEST(Protocol, ContactStressEqualsWallStressesAtEquilibrium) {
+  const TestRun& r = prepared();
+  const Measures m = measure(*r.sim);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(m.stress(a, a) / m.wall_stress[a], 1.0, 0.02) << "axis " << a;
+    EXPECT_NEAR(m.wall_stress[a], 100e3, 0.02 * 100e3);
+  }
+  EXPECT_LT(std::fabs(m.stress(0, 1)), 0.05 * m.p);
+  EXPECT_GT(m.z[0], 2.0);
+  EXPECT_GT(m.solid_fraction, 0.45);
+  EXPECT_LT(m.solid_fraction, 0.70);
+}
+
+TEST(Protocol, ConstantVolumeOverTenCyclesWithReversalAtQamp) {
+  TestRun r = copy(prepared());
+  const double v0 = r.sim->box_volume();
+  double worst = 0.0, q_max = -1e300, q_min = 1e300;
+  int guard = 0;
+  while (!r.protocol.done() && ++guard < 3'000'000) {
+    r.protocol.advance(*r.sim);
+    worst = std::max(worst, std::fabs(r.sim->box_volume() / v0 - 1.0));
+    q_max = std::max(q_max, r.protocol.state().q_wall);
+    q_min = std::min(q_min, r.protocol.state().q_wall);
+  }
+  ASSERT_TRUE(r.protocol.done());
+  EXPECT_EQ(r.protocol.cycles(), 10.0);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(worst, 1e-12) << "exact lateral correction keeps the volume to round-off";
+  // The deviator reached both reversal thresholds (and did not overshoot wildly).
+  EXPECT_GE(q_max, 10e3);
+  EXPECT_LE(q_min, -10e3);
+  EXPECT_LT(q_max, 20e3);
+  // Lateral strains follow -eps_z/2 each.
+  const auto e = r.protocol.strains(*r.sim);
+  EXPECT_NEAR(e[0], e[1], 1e-12);
+  EXPECT_NEAR(e[0] + e[1] + e[2], 0.0, 1e-6 + 2 * e[2] * e[2]);
+}
+
+TEST(Protocol, RestartFromCheckpointIsBitwiseIdentical) {
+  const auto dir = temp_dir("restart");
+  TestRun a = copy(prepared());
+  TestRun b = copy(prepared());
+  for (int s = 0; s < 3000; ++s) a.protocol.advance(*a.sim);
+  CheckpointExtras extras;
+  extras.protocol = a.protocol.state();
+  save_checkpoint(dir / "mid.ckpt", *a.sim, extras);
+  for (int s = 0; s < 3000; ++s) a.protocol.advance(*a.sim);
+
+  // A fresh engine with unrelated settings: everything must come from the file.
+  Simulation restored(ContactParams{}, {.dt = 1.0, .skin = 1.0, .threads = 1});
+  CheckpointExtras loaded;
+  load_checkpoint(dir / "mid.ckpt", restored, loaded);
+  Protocol protocol(tiny_config().protocol);
+  protocol.state() = loaded.protocol;
+  for (int s = 0; s < 3000; ++s) protocol.advance(restored);
+  EXPECT_TRUE(same_state(*a.sim, restored));
+  EXPECT_EQ(a.sim->steps, restored.steps);
+  EXPECT_EQ(a.sim->time, restored.time);
+  // And the uninterrupted copy agrees with itself when run separately (sanity of the test).
+  for (int s = 0; s < 6000; ++s) b.protocol.advance(*b.sim);
+  EXPECT_TRUE(same_state(*a.sim, *b.sim));
+}
+
+TEST(Protocol, ResultsDoNotDependOnTheThreadCount) {
+  TestRun one = copy(prepared());
+  TestRun two = copy(prepared());
+  one.sim->set_threads(1);
+  two.sim->set_threads(2);
+  for (int s = 0; s < 4000; ++s) {
+    one.protocol.advance(*one.sim);
+    two.protocol.advance(*two.sim);
+  }
+  EXPECT_TRUE(same_state(*one.sim, *two.sim));
+  EXPECT_GT(one.sim->contact_count(), 0u);
+}
+
+TEST(BadInput, OverlappingParticlesInAFileAreRejected) {
+  const auto dir = temp_dir("overlap");
+  std::ofstream(dir / "p.txt") << "# two spheres 1 mm apart with radius 0.6 mm\n0 0 0 6e-4\n1e-3 0 0 6e-4\n";
+  RunConfig c = tiny_config();
+  c.sample.source = SampleSource::file;
+  c.sample.file = dir / "p.txt";
+  c.sample.box_lo = V3{-2e-3, -2e-3, -2e-3};
+  c.sample.box_hi = V3{3e-3, 2e-3, 2e-3};
+  try {
+    (void)prepare(c);
+    FAIL() << "overlap accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::input);
+    EXPECT_NE(std::string(e.what()).find("particles 0 and 1 overlap"), std::string::npos) << e.what();
+  }
+  c.sample.allowed_overlap = 0.5;  // explicitly allowed (jammed packings from other codes)
+  EXPECT_NO_THROW((void)prepare(c));
+}
+
+TEST(BadInput, BoxSmallerThanTheLargestParticle) {
+  const auto dir = temp_dir("box");
+  std::ofstream(dir / "p.txt") << "0 0 0 1e-3\n";
+  RunConfig c = tiny_config();
+  c.sample.source = SampleSource::file;
+  c.sample.file = dir / "p.txt";
+  c.sample.box_lo = V3{-0.9e-3, -2e-3, -2e-3};
+  c.sample.box_hi = V3{0.9e-3, 2e-3, 2e-3};
+  try {
+    (void)prepare(c);
+    FAIL() << "box accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("smaller than the largest particle"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("box length x"), std::string::npos) << e.what();
+  }
+}
+
+TEST(BadInput, TimeStepAboveStabilityIsAnErrorAndUnsafeIsAWarning) {
+  RunConfig c = tiny_config();
+  Prepared p = prepare(c);
+  const double t_c = shortest_contact_duration(c.contact, p.sim->particles);
+  c.dt = 0.5 * t_c;
+  try {
+    (void)prepare(c);
+    FAIL() << "unstable dt accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.context().key, "engine.dt");
+    EXPECT_NE(std::string(e.what()).find("stability"), std::string::npos);
+  }
+  c.dt = t_c / 10.0;
+  const Prepared warned = prepare(c);
+  ASSERT_EQ(warned.warnings.size(), 1u);
+  EXPECT_NE(warned.warnings[0].find("t_c/20"), std::string::npos);
+  c.dt = t_c / 50.0;
+  EXPECT_TRUE(prepare(c).warnings.empty());
+}
+
+TEST(BadInput, FastWallWarnsAboutTheInertialNumber) {
+  TestRun r = copy(prepared());
+  ProtocolConfig fast = tiny_config().protocol;
+  fast.v_z = 0.02;
+  const double slow_i = Protocol([] { ProtocolConfig p = tiny_config().protocol; p.v_z = 1e-4; return p; }())
+                            .inertial_number(*r.sim);
+  const double fast_i = Protocol(fast).inertial_number(*r.sim);
+  EXPECT_NEAR(fast_i / slow_i, 200.0, 1e-9);
+  EXPECT_GT(fast_i, 1e-4);  // the run() driver prints a warning in this case
+  EXPECT_LT(slow_i, 1e-4);
+}
+
+TEST(BadInput, MissingOrCorruptCheckpoint) {
+  const auto dir = temp_dir("ckpt");
+  Simulation sim(ContactParams{}, {});
+  CheckpointExtras extras;
+  try {
+    load_checkpoint(dir / "absent.ckpt", sim, extras);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+  }
+  const TestRun& r = prepared();
+  save_checkpoint(dir / "good.ckpt", *r.sim, extras);
+  std::string bytes;
+  {
+    std::ifstream in(dir / "good.ckpt", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  {
+    std::string flipped = bytes;
+    flipped[flipped.size() / 2] ^= 0x10;
+    std::ofstream(dir / "flipped.ckpt", std::ios::binary) << flipped;
+    std::ofstream(dir / "short.ckpt", std::ios::binary) << bytes.substr(0, bytes.size() / 3);
+    std::ofstream(dir / "foreign.ckpt", std::ios::binary) << "x y z radius\n0 0 0 1\n";
+  }
+  for (const char* name : {"flipped.ckpt", "short.ckpt"}) {
+    try {
+      load_checkpoint(dir / name, sim, extras);
+      FAIL() << name;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::input);
+      EXPECT_NE(std::string(e.what()).find("corrupt checkpoint"), std::string::npos) << e.what();
+    }
+  }
+  try {
+    load_checkpoint(dir / "foreign.ckpt", sim, extras);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a Liquefy DEM checkpoint"), std::string::npos);
+  }
+  EXPECT_NO_THROW(load_checkpoint(dir / "good.ckpt", sim, extras));
+  EXPECT_EQ(sim.particles.size(), r.sim->particles.size());
+}
