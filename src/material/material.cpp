@@ -1,5 +1,6 @@
 #include "material/material.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -23,6 +24,13 @@ constexpr std::array<StateVariableInfo, 3> kLinearElasticVariables{{
     {"p", "p", "Pa", "mean effective stress"},
     {"q", "q", "Pa", "deviatoric stress sqrt(3 J2)"},
     {"e", "e", "-", "void ratio"},
+}};
+
+constexpr std::array<StateVariableInfo, 4> kMohrCoulombVariables{{
+    {"p", "p", "Pa", "mean effective stress"},
+    {"q", "q", "Pa", "deviatoric stress sqrt(3 J2)"},
+    {"e", "e", "-", "void ratio"},
+    {"plastic_multiplier", "Σ Δγ", "-", "accumulated plastic multiplier"},
 }};
 
 constexpr std::array<StateVariableInfo, 21> kSanisandVariables{{
@@ -113,6 +121,8 @@ MaterialState initial_state(const MaterialModel& model, const Sym3& stress, doub
         using Params = std::decay_t<decltype(params)>;
         if constexpr (std::is_same_v<Params, LinearElasticParams>) {
           return LinearElasticState{stress, void_ratio};
+        } else if constexpr (std::is_same_v<Params, MohrCoulombParams>) {
+          return MohrCoulombState{stress, void_ratio, 0.0};
         } else {
           return sanisand_initial_state(params, stress, void_ratio);
         }
@@ -126,6 +136,8 @@ std::string_view model_name(const MaterialModel& model) {
         using Params = std::decay_t<decltype(params)>;
         if constexpr (std::is_same_v<Params, LinearElasticParams>) {
           return "linear_elastic";
+        } else if constexpr (std::is_same_v<Params, MohrCoulombParams>) {
+          return "mohr_coulomb";
         } else {
           return params.sf ? "sanisand_sf" : "sanisand";
         }
@@ -139,6 +151,8 @@ std::span<const StateVariableInfo> state_variables(const MaterialModel& model) {
         using Params = std::decay_t<decltype(params)>;
         if constexpr (std::is_same_v<Params, LinearElasticParams>) {
           return kLinearElasticVariables;
+        } else if constexpr (std::is_same_v<Params, MohrCoulombParams>) {
+          return kMohrCoulombVariables;
         } else {
           return kSanisandVariables;
         }
@@ -151,6 +165,9 @@ std::optional<double> state_variable(const MaterialState& state, std::string_vie
       [&](const auto& s) -> std::optional<double> {
         using State = std::decay_t<decltype(s)>;
         if constexpr (std::is_same_v<State, LinearElasticState>) {
+          return common_variable(s.stress, s.void_ratio, name);
+        } else if constexpr (std::is_same_v<State, MohrCoulombState>) {
+          if (name == "plastic_multiplier") return s.plastic_multiplier;
           return common_variable(s.stress, s.void_ratio, name);
         } else {
           return sanisand_variable(s, name);
@@ -177,6 +194,11 @@ std::optional<double> yield_function_ratio(const MaterialModel& model, const Mat
         using Params = std::decay_t<decltype(params)>;
         if constexpr (std::is_same_v<Params, LinearElasticParams>) {
           return std::nullopt;
+        } else if constexpr (std::is_same_v<Params, MohrCoulombParams>) {
+          const auto& s = state_of<Params>(state);
+          const double scale =
+              std::max({std::abs(tensor::mean(s.stress)), params.cohesion, 1.0});
+          return mohr_coulomb_yield(params, s.stress) / scale;
         } else {
           const auto& s = state_of<Params>(state);
           return yield_function(params, s.stress, s.alpha) / tensor::mean(s.stress);
@@ -192,6 +214,10 @@ MaterialUpdate drift_correct(const MaterialModel& model, const MaterialState& st
         using Params = std::decay_t<decltype(params)>;
         if constexpr (std::is_same_v<Params, LinearElasticParams>) {
           return {state, {}, Mat6::Zero()};
+        } else if constexpr (std::is_same_v<Params, MohrCoulombParams>) {
+          // A zero strain increment is a pure return to the surface.
+          auto result = material::update(params, state_of<Params>(state), Sym3::Zero(), options);
+          return {result.state, result.info, result.tangent};
         } else {
           auto result = material::drift_correct(params, state_of<Params>(state), options);
           return {result.state, result.info, result.tangent};

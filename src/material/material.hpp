@@ -11,6 +11,7 @@
 #include <variant>
 
 #include "material/linear_elastic.hpp"
+#include "material/mohr_coulomb.hpp"
 #include "material/sanisand.hpp"
 #include "material/update.hpp"
 
@@ -28,8 +29,13 @@ struct StateOf<SanisandParams> {
   using type = SanisandState;
 };
 
-using MaterialModel = std::variant<LinearElasticParams, SanisandParams>;
-using MaterialState = std::variant<LinearElasticState, SanisandState>;
+template <>
+struct StateOf<MohrCoulombParams> {
+  using type = MohrCoulombState;
+};
+
+using MaterialModel = std::variant<LinearElasticParams, SanisandParams, MohrCoulombParams>;
+using MaterialState = std::variant<LinearElasticState, SanisandState, MohrCoulombState>;
 
 struct MaterialUpdate {
   MaterialState state;
@@ -69,7 +75,7 @@ std::optional<double> state_variable(const MaterialModel& model, const MaterialS
 std::optional<double> state_variable(const MaterialState& state, std::string_view name);
 
 /// f / p of a state against its model's yield surface (≤ 0 inside); nullopt for models
-/// without one (linear elastic).
+/// without one (linear elastic). Mohr–Coulomb: the largest plane value over max(|p|, c, 1 Pa).
 std::optional<double> yield_function_ratio(const MaterialModel& model, const MaterialState& state);
 
 /// Returns a state with f ≈ 0 (Sloan et al. 2001) after a solver averaged several states;
