@@ -1,6 +1,9 @@
 // `liquefy lab CASE.toml`: one element test, or a sweep of them, from a case file.
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "app/command.hpp"
@@ -34,6 +37,31 @@ void run_single(app::RunContext& ctx, const lab::LabCase& lab_case) {
   ctx.manifest.extra_json = summary.dump();
 }
 
+/// sweep.min.<q>, sweep.max.<q> and sweep.spread.<q> = (max − min) / max |q| over the members
+/// that all report <q>: how far apart the members are (convergence studies check the spread).
+void add_sweep_aggregates(const std::vector<lab::SweepMember>& members,
+                          std::map<std::string, double>& quantities) {
+  if (members.empty()) return;
+  for (const auto& [name, first] : members.front().quantities) {
+    double low = first, high = first, largest = std::abs(first);
+    bool everywhere = true;
+    for (const auto& member : members) {
+      const auto it = member.quantities.find(name);
+      if (it == member.quantities.end()) {
+        everywhere = false;
+        break;
+      }
+      low = std::min(low, it->second);
+      high = std::max(high, it->second);
+      largest = std::max(largest, std::abs(it->second));
+    }
+    if (!everywhere) continue;
+    quantities["sweep.min." + name] = low;
+    quantities["sweep.max." + name] = high;
+    quantities["sweep.spread." + name] = largest > 0.0 ? (high - low) / largest : 0.0;
+  }
+}
+
 void run_sweep(app::RunContext& ctx, const std::vector<lab::SweepAxis>& axes) {
   lab::SweepOptions options;
   options.quiet = ctx.quiet;
@@ -54,6 +82,7 @@ void run_sweep(app::RunContext& ctx, const std::vector<lab::SweepAxis>& axes) {
                                   {"error", member.error}});
     if (!member.error.empty()) failures += fmt::format("\n  {}: {}", member.folder, member.error);
   }
+  add_sweep_aggregates(members, ctx.quantities);
   summary["sweep"] = "sweep.csv";
   ctx.quantities["members"] = static_cast<double>(members.size());
   ctx.manifest.result_type = "lab_sweep";

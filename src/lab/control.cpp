@@ -195,11 +195,14 @@ StepSolution solve_step(const material::MaterialModel& model, const material::Ma
   const double p_start = start_stress.head<3>().mean();
   const double stress_tolerance =
       options.relative_tolerance * std::max(std::abs(p_start), 1e3) + options.absolute_tolerance;
-  double strain_scale = options.absolute_tolerance * 1e-9;
+  double strain_scale = 0.0;
   for (const auto& condition : conditions) {
     if (condition.on == On::strain) strain_scale = std::max(strain_scale, std::abs(condition.target));
   }
-  const double strain_tolerance = 1e-12 * strain_scale;
+  // Strain rows are linear: after one correction they hold to round-off of the increment.
+  auto strain_tolerance = [&](const Voigt6& strain) {
+    return 1e-12 * std::max(strain_scale, strain.cwiseAbs().maxCoeff()) + 1e-20;
+  };
 
   material::IntegrationOptions with_tangent = integration;
   with_tangent.tangent = material::TangentKind::elastoplastic;
@@ -248,7 +251,7 @@ StepSolution solve_step(const material::MaterialModel& model, const material::Ma
       solution.failure = "the material update failed";
       break;
     }
-    if (current.stress_violation <= stress_tolerance && current.strain_violation <= strain_tolerance) {
+    if (current.stress_violation <= stress_tolerance && current.strain_violation <= strain_tolerance(strain)) {
       solution.converged = true;
       break;
     }

@@ -61,7 +61,7 @@ class StepControl {
 struct SolverOptions {
   /// Converged when every stress condition is met within
   /// relative_tolerance · max(p, 1 kPa) + absolute_tolerance (Pa).
-  double relative_tolerance = 1e-8;
+  double relative_tolerance = 1e-6;
   double absolute_tolerance = 1e-6;
   int max_iterations = 40;
 };
