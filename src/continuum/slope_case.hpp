@@ -1,0 +1,25 @@
+#pragma once
+// `liquefy slope case.toml`: a continuum model described entirely by its case file — mesh,
+// materials, fluid, motions, recorders and a sequence of stages (docs/continuum.md lists
+// every key). The LEAP-UCD-2017 slope and the verification problems are all such cases.
+
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "io/case_file.hpp"
+
+namespace liquefy::continuum {
+
+struct SlopeRunResult {
+  /// Scalar results for [[check]] entries (see docs/continuum.md, "Quantities").
+  std::map<std::string, double> quantities;
+  bool interrupted = false;
+};
+
+/// Reads the case (calling root.finish()), runs every stage, writes history.csv, motion and
+/// spectra CSVs and VTK snapshots to `out_dir`. Input errors name the key; a material
+/// failure stops the run with zone, stage, time and state after finalizing the outputs.
+SlopeRunResult run_slope_case(io::TableReader& root, const std::filesystem::path& out_dir, bool quiet);
+
+}  // namespace liquefy::continuum
