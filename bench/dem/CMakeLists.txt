@@ -1,0 +1,5 @@
+add_executable(bench_dem bench_dem.cpp dense_packing.cpp)
+target_link_libraries(bench_dem PRIVATE liquefy::dem benchmark::benchmark)
+target_compile_definitions(bench_dem PRIVATE LIQUEFY_DEM_BENCH_DATA="${CMAKE_CURRENT_BINARY_DIR}/data")
+target_compile_options(bench_dem PRIVATE -O3)
+liquefy_apply_flags(bench_dem)

@@ -1,0 +1,88 @@
+#include "dense_packing.hpp"
+
+#include <cstdio>
+#include <fstream>
+
+#include "dem/protocol.hpp"
+#include "dem/run.hpp"
+#include "dem/sample.hpp"
+
+namespace liquefy::dem::bench {
+
+ContactParams benchmark_contact() {
+  ContactParams c;
+  c.k_n = 1e7;
+  c.e_n = 0.2;
+  c.mu_s = 0.5;
+  c.mu_r = 0.05;
+  c.rolling = c.torsion = true;
+  return c;
+}
+
+Packing dense_packing(const std::filesystem::path& dir) {
+  const auto file = dir / "dense_4913.txt";
+  const auto box = dir / "dense_4913.box";
+  if (!std::filesystem::exists(file) || !std::filesystem::exists(box)) {
+    std::filesystem::create_directories(dir);
+    std::fprintf(stderr, "bench_dem: preparing the dense 4913-sphere packing (once) into %s\n", file.c_str());
+    ContactParams soft = benchmark_contact();
+    soft.k_n = 1e4;
+    Simulation sim(soft, {.dt = 1e-7, .skin = 2e-4, .threads = 0});
+    Rng rng(2026);
+    LatticeSpec spec;  // the source's 17^3 lattice, R in [0.4, 1.2] mm
+    generate_lattice(sim, spec, rng);
+    const double t_c = shortest_contact_duration(soft, sim.particles);
+    sim.set_dt(t_c / 50.0);
+    ProtocolConfig config;
+    config.sigma_w = 100.0;  // x1000 softer grains at 1/1000 of 100 kPa
+    config.mu_compress = 0.2;
+    config.servo_max_speed = 2.0;
+    config.stress_tolerance = 0.02;
+    Protocol protocol(config);
+    protocol.set_contact_duration(t_c);
+    sim.initialize();
+    protocol.begin(sim);
+    while (protocol.state().phase == Phase::compress) protocol.advance(sim);
+    for (int s = 0; s < 20000; ++s) protocol.advance(sim);
+    for (auto& v : sim.particles.velocity) v = {};
+    for (auto& w : sim.particles.angular_velocity) w = {};
+    write_particle_file(file, sim);
+    std::ofstream(box) << sim.walls[0].position << ' ' << sim.walls[2].position << ' ' << sim.walls[4].position << ' '
+                       << sim.walls[1].position << ' ' << sim.walls[3].position << ' ' << sim.walls[5].position << '\n';
+  }
+  Packing p;
+  for (const ParticleRecord& r : read_particle_file(file)) {
+    p.position.push_back({r.x, r.y, r.z});
+    p.radius.push_back(r.radius);
+  }
+  std::ifstream in(box);
+  in >> p.lo.x >> p.lo.y >> p.lo.z >> p.hi.x >> p.hi.y >> p.hi.z;
+  return p;
+}
+
+Packing tiled(const Packing& p, int copies) {
+  Packing out;
+  const V3 size = p.hi - p.lo;
+  for (int k = 0; k < copies; ++k)
+    for (int j = 0; j < copies; ++j)
+      for (int i = 0; i < copies; ++i) {
+        const V3 shift{i * size.x, j * size.y, k * size.z};
+        for (std::size_t n = 0; n < p.position.size(); ++n) {
+          out.position.push_back(p.position[n] + shift);
+          out.radius.push_back(p.radius[n]);
+        }
+      }
+  out.lo = p.lo;
+  out.hi = p.lo + static_cast<double>(copies) * size;
+  return out;
+}
+
+Simulation benchmark_simulation(const Packing& p, int threads) {
+  Simulation sim(benchmark_contact(), {.dt = 1e-8, .skin = 2e-4, .threads = threads});
+  for (std::size_t n = 0; n < p.position.size(); ++n) sim.particles.add(p.position[n], p.radius[n], 2650.0);
+  sim.set_box(p.lo, p.hi);
+  sim.initialize();
+  return sim;
+}
+
+}  // namespace liquefy::dem::bench
