@@ -5,12 +5,13 @@ that did not reach a criterion are drawn as open markers at their cycle count wi
 the renderer with one legend entry per member."""
 
 import csv
+import json
 from pathlib import Path
 
 import numpy as np
 
 from liquefy_plot.registry import Figure, PlotError
-from liquefy_plot.style import new_figure
+from liquefy_plot.style import new_figure, plot_columns
 
 
 def _rows(results_dir):
@@ -39,8 +40,17 @@ def _axes(rows):
     return swept
 
 
+def _note(text):
+    fig, ax = new_figure()
+    ax.axis("off")
+    ax.text(0.5, 0.5, text, ha="center", va="center")
+    return fig
+
+
 def _csr_n(results_dir, criterion, title):
     rows = _rows(results_dir)
+    if not any(key.endswith(".csr") for key in rows[0]):
+        return _note("this sweep has no stage.N.csr axis: no CSR-N curve")
     csr_key = _csr_key(rows)
     stage = csr_key.split(".")[1]
     others = [k for k in _axes(rows) if k != csr_key and not k.startswith("stage.")]
@@ -77,4 +87,31 @@ def csr_n_liquefaction(results_dir):
     return _csr_n(results_dir, "cycles_to_liquefaction", "CSR-N to initial liquefaction")
 
 
-FIGURES = [Figure("csr_n", csr_n), Figure("csr_n_liquefaction", csr_n_liquefaction)]
+def side_by_side(results_dir):
+    """Stress path (top) and stress-strain loops (bottom) of each member in its own column,
+    on shared axes, so two models on the same test can be compared at a glance."""
+    from liquefy_plot.results import read_csv
+
+    rows = _rows(results_dir)
+    if len(rows) > 4:
+        return _note(f"{len(rows)} members: side-by-side panels are drawn for up to 4")
+    swept = _axes(rows)
+    fig, axes = new_figure(2, len(rows), sharex="row", sharey="row", squeeze=False)
+    for column, row in enumerate(rows):
+        table = read_csv(Path(results_dir) / row["folder"] / "results.csv")
+        metrics = json.loads((Path(results_dir) / row["folder"] / "metrics.json").read_text())
+        shear = any(s.get("type") in ("simple_shear", "torsional") for s in metrics["stages"])
+        x_path, y_path = ("sig_zz_kpa", "tau_xz_kpa") if shear else ("p_kpa", "q_kpa")
+        x_loop, y_loop = ("gamma_xz", "tau_xz_kpa") if shear else ("eps_a", "q_kpa")
+        plot_columns(axes[0][column], table, x_path, y_path)
+        plot_columns(axes[1][column], table, x_loop, y_loop)
+        label = ", ".join(f"{k} = {row[k]}" for k in swept) or row["folder"]
+        axes[0][column].set_title(f"{row['model']}\n{label}")
+    return fig
+
+
+FIGURES = [
+    Figure("csr_n", csr_n),
+    Figure("csr_n_liquefaction", csr_n_liquefaction),
+    Figure("side_by_side", side_by_side),
+]
