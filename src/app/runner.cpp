@@ -357,7 +357,8 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
     const int code = report_current_exception(err, &outcome.error_message);
     if (outcome.exit_code == kExitOk) outcome.exit_code = code;
   }
-  if (!request.quiet) {
+  // Bad input gets its one message on stderr and nothing else.
+  if (!request.quiet && outcome.exit_code != kExitInputError) {
     out << fmt::format("{}: {} in {:.2f} s, results in {}\n", command.name,
                        io::to_string(outcome.status), outcome.wall_seconds,
                        outcome.out_dir.string());

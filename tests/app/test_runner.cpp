@@ -49,7 +49,9 @@ class Runner : public ::testing::Test {
     EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     for (const std::string& f : fragments) EXPECT_NE(r.err.find(f), std::string::npos) << f << " in: " << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
     EXPECT_FALSE(fs::exists(out_dir / "series.csv"));
+    EXPECT_FALSE(fs::exists(out_dir / "checks.json"));
   }
 
   TempDir dir;
