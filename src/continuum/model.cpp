@@ -18,7 +18,7 @@ namespace liquefy::continuum {
 
 namespace {
 // Below this many zones (nodes) a parallel region costs more than the loop it splits.
-constexpr int kParallelMinimum = 128;
+constexpr int kParallelMinimum = 256;
 }  // namespace
 
 Sym3 material_strain(const InPlane& e) {
@@ -59,6 +59,7 @@ Model::Model(Grid grid) : grid_(std::move(grid)) {
   pressure_fixed_.assign(nn, 0);
   node_active_.assign(nn, 0);
   unbalanced_.assign(nn, 0.0);
+  reaction_.assign(nn, {0.0, 0.0});
   zone_force_.resize(nz);
   zone_fluid_.resize(nz);
   pressure_force_.resize(nz);
@@ -476,11 +477,14 @@ void Model::node_pass(double dt, bool dynamic, double local_damping) {
       const DofBc& bc = bc_[n][d];
       const double v_old = velocity_[n][d];
       double v_new;
+      reaction_[n][d] = 0.0;
       if (bc.fixed) {
         v_new = 0.0;
+        reaction_[n][d] = -f[d];
         f[d] = 0.0;
       } else if (bc.history) {
         v_new = bc.scale * bc.history->at(t_half);
+        reaction_[n][d] = -f[d];
         f[d] = 0.0;
       } else {
         double fd = f[d];

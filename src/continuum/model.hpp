@@ -162,6 +162,9 @@ class Model {
   const material::MaterialState& triangle_state(int zone, int triangle) const { return zones_[zone].state[triangle]; }
   const material::MaterialModel& zone_model(int zone) const { return zones_[zone].model; }
   double unbalanced_force_ratio() const { return ratio_; }
+  /// Force the supports exert on a node's fixed or prescribed components (N per m); zero on
+  /// free components. Summed over a footing's nodes it is the footing load.
+  std::array<double, 2> reaction(int node) const { return reaction_[node]; }
 
   // ----- checkpoint -------------------------------------------------------------------------
   /// Evolving state (time, nodal fields, zone states) to a binary stream; the configuration
@@ -213,6 +216,7 @@ class Model {
   std::vector<char> pressure_fixed_;
   std::vector<char> node_active_;
   std::vector<double> unbalanced_;
+  std::vector<std::array<double, 2>> reaction_;
 
   // Zone scratch written by the zone pass and gathered by the node pass.
   std::vector<std::array<std::array<double, 2>, 4>> zone_force_;

@@ -78,8 +78,13 @@ MaterialEntry read_material(TableReader t) {
   MaterialEntry m;
   m.name = t.string("name");
   m.group = t.string("group", "all");
-  const std::string kind = t.choice("model", {"linear_elastic", "sanisand"});
-  if (kind == "linear_elastic") {
+  const std::string kind = t.choice("model", {"linear_elastic", "mohr_coulomb", "sanisand"});
+  if (kind == "mohr_coulomb") {
+    m.model = material::MohrCoulombParams::make(
+        t.real("bulk_mpa", Range::positive()) * 1e6, t.real("shear_mpa", Range::positive()) * 1e6,
+        t.real("friction_deg", Range::open(0, 90)), t.real("dilation_deg", Range::half_open(0, 90), 0.0),
+        t.real("cohesion_kpa", Range::non_negative(), 0.0) * 1e3, t.real("tensile_strength_kpa", Range::any(), -1.0) * 1e3);
+  } else if (kind == "linear_elastic") {
     if (t.has("young_mpa")) {
       m.model = material::LinearElasticParams::from_young(t.real("young_mpa", Range::positive()) * 1e6,
                                                           t.real("poisson", Range::half_open(-1.0, 0.5)));
