@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "material/material.hpp"
 
 namespace liquefy::material {
 namespace {
@@ -290,6 +291,12 @@ std::string sanisand_markdown_tables() {
   for (const auto& preset : presets()) {
     out += fmt::format("| `{}` | {} | {} |\n", preset.name,
                        feature_list(preset.params, preset.sf_available), preset.source);
+  }
+  out += "\n### SANISAND state variables (CSV columns)\n\n| name | symbol | unit | meaning |\n"
+         "|---|---|---|---|\n";
+  for (const auto& variable : state_variables(MaterialModel{SanisandParams{}})) {
+    out += fmt::format("| `{}` | {} | {} | {} |\n", variable.name, variable.symbol, variable.unit,
+                       variable.meaning);
   }
   return out;
 }

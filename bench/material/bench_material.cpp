@@ -1,0 +1,148 @@
+// µs per strain increment of the SANISAND update on the four workloads of issue 3.
+// Each workload's strain-increment history is recorded once by a small driver (drained:
+// lateral stress held by Newton on the tangent; undrained: constant volume; cyclic: reversal
+// at the stress amplitude), then the timed loop replays it: one update per increment, from
+// the initial state, with the default IntegrationOptions (ε_s = 1e-3, ε_f = 1e-9).
+//
+//   build/release/bench/material/bench_material --benchmark_repetitions=5
+//       --benchmark_report_aggregates_only=true       (one command line)
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <vector>
+
+#include "material/sanisand_table.hpp"
+
+using namespace liquefy;
+using namespace liquefy::material;
+
+namespace {
+struct Workload {
+  SanisandParams params;
+  SanisandState start;
+  std::vector<Sym3> increments;
+};
+
+Sym3 axisymmetric(double axial, double lateral) {
+  return tensor::from_components(lateral, lateral, axial, 0, 0, 0);
+}
+
+/// Drained triaxial compression: axial steps, σ_xx held at its initial value.
+Workload drained_triaxial(const char* preset, double p0, double e0, double d_axial,
+                          double final_axial) {
+  Workload w{sanisand_from_table(preset, {}, {.sf = false}), {}, {}};
+  w.start = sanisand_initial_state(w.params, p0 * Sym3::Identity(), e0);
+  SanisandState state = w.start;
+  const IntegrationOptions options{.tangent = TangentKind::elastoplastic};
+  for (double axial = 0; axial < final_axial; axial += d_axial) {
+    double lateral = -0.3 * d_axial;
+    UpdateResult<SanisandState> r;
+    for (int it = 0; it < 20; ++it) {
+      r = update(w.params, state, axisymmetric(d_axial, lateral), options);
+      const double residual = r.state.stress(0, 0) - p0;
+      if (std::abs(residual) < 1e-7 * p0) break;
+      lateral -= residual / (r.tangent(0, 0) + r.tangent(0, 1));
+    }
+    w.increments.push_back(axisymmetric(d_axial, lateral));
+    state = r.state;
+  }
+  return w;
+}
+
+Workload undrained_triaxial(const char* preset, bool sf, double p0, double e0, double d_axial,
+                            double final_axial) {
+  Workload w{sanisand_from_table(preset, {}, {.sf = sf}), {}, {}};
+  w.start = sanisand_initial_state(w.params, p0 * Sym3::Identity(), e0);
+  const auto steps = static_cast<int>(std::lround(final_axial / d_axial));
+  w.increments.assign(static_cast<std::size_t>(steps), axisymmetric(d_axial, -0.5 * d_axial));
+  return w;
+}
+
+/// Undrained cyclic triaxial: reverse the axial strain rate whenever |q| reaches q_amp;
+/// stops at `max_increments` or |ε_a| = 5 %.
+Workload cyclic_triaxial(const char* preset, bool sf, double p0, double e0, double q_amp,
+                         double d_axial, int max_increments) {
+  Workload w{sanisand_from_table(preset, {}, {.sf = sf}), {}, {}};
+  w.start = sanisand_initial_state(w.params, p0 * Sym3::Identity(), e0);
+  SanisandState state = w.start;
+  double direction = 1.0, axial = 0.0;
+  for (int i = 0; i < max_increments && std::abs(axial) < 0.05; ++i) {
+    const Sym3 d = direction * axisymmetric(d_axial, -0.5 * d_axial);
+    state = update(w.params, state, d, {}).state;
+    axial += direction * d_axial;
+    w.increments.push_back(d);
+    const double q = state.stress(2, 2) - state.stress(0, 0);
+    if (direction * q >= q_amp) direction = -direction;
+  }
+  return w;
+}
+
+/// Undrained cyclic direct simple shear (constant volume, shear γ_xz), reversal at
+/// |τ| = CSR σ'v0, for `cycles` cycles or γ = 10 %.
+Workload cyclic_dss(const char* preset, bool sf, double csr, int cycles, double d_gamma) {
+  Workload w{sanisand_from_table(preset, {}, {.sf = sf}), {}, {}};
+  const double sigma_v = 102e3, sigma_h = 51e3;
+  w.start = sanisand_initial_state(
+      w.params, tensor::from_components(sigma_h, sigma_h, sigma_v, 0, 0, 0), 0.5836);
+  SanisandState state = w.start;
+  double direction = 1.0, gamma = 0.0;
+  int reversals = 0;
+  while (reversals < 2 * cycles && std::abs(gamma) < 0.1 && w.increments.size() < 2000000) {
+    const Sym3 d = tensor::from_components(0, 0, 0, 0, 0, 0.5 * direction * d_gamma);
+    state = update(w.params, state, d, {}).state;
+    gamma += direction * d_gamma;
+    w.increments.push_back(d);
+    if (direction * state.stress(0, 2) >= csr * sigma_v) {
+      direction = -direction;
+      ++reversals;
+    }
+  }
+  return w;
+}
+
+void replay(benchmark::State& bench, const Workload& w) {
+  long long substeps = 0, iterations = 0;
+  for (auto _ : bench) {
+    SanisandState state = w.start;
+    substeps = 0;
+    iterations = 0;
+    for (const Sym3& d : w.increments) {
+      const auto r = update(w.params, state, d, {});
+      state = r.state;
+      substeps += r.info.substeps;
+      iterations += r.info.iterations;
+    }
+    benchmark::DoNotOptimize(state);
+  }
+  const auto n = static_cast<double>(w.increments.size());
+  bench.counters["us_per_increment"] = benchmark::Counter(
+      n * 1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  bench.counters["increments"] = n;
+  bench.counters["substeps_per_increment"] = static_cast<double>(substeps) / n;
+  bench.counters["iterations_per_substep"] =
+      static_cast<double>(iterations) / static_cast<double>(substeps);
+}
+
+#define LIQUEFY_WORKLOAD(name, ...)                       \
+  void name(benchmark::State& bench) {                    \
+    static const Workload workload = __VA_ARGS__;         \
+    replay(bench, workload);                              \
+  }                                                       \
+  BENCHMARK(name)->Unit(benchmark::kMillisecond)
+
+// Toyoura DM04, e0 0.833, p0 100 kPa, 1e-5 axial increments to 25 %.
+LIQUEFY_WORKLOAD(DrainedTriaxial_ToyouraDM04, drained_triaxial("toyoura-dm04", 100e3, 0.833, 1e-5, 0.25));
+LIQUEFY_WORKLOAD(UndrainedTriaxial_ToyouraDM04,
+                 undrained_triaxial("toyoura-dm04", false, 100e3, 0.833, 1e-5, 0.25));
+LIQUEFY_WORKLOAD(UndrainedTriaxial_ToyouraSf,
+                 undrained_triaxial("toyoura", true, 100e3, 0.833, 1e-5, 0.25));
+// p0 293 kPa, e0 0.808, q_amp 114.2 kPa.
+LIQUEFY_WORKLOAD(CyclicTriaxial_ToyouraDM04,
+                 cyclic_triaxial("toyoura-dm04", false, 293e3, 0.808, 114.2e3, 1e-5, 400000));
+LIQUEFY_WORKLOAD(CyclicTriaxial_ToyouraSf,
+                 cyclic_triaxial("toyoura", true, 293e3, 0.808, 114.2e3, 1e-5, 400000));
+// Ottawa F-65, σ'v0 102 kPa, e0 0.5836, CSR 0.174, 40 cycles.
+LIQUEFY_WORKLOAD(CyclicDSS_OttawaReference, cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
+LIQUEFY_WORKLOAD(CyclicDSS_OttawaSf, cyclic_dss("ottawa-f65", true, 0.174, 40, 1e-5));
+}  // namespace

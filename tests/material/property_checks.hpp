@@ -1,0 +1,73 @@
+#pragma once
+// Property checks shared by the default (10^4) and long (10^6) runs.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "material/sanisand.hpp"
+#include "random_states.hpp"
+
+namespace liquefy::material::testing {
+struct RobustnessTally {
+  int ok = 0, unreliable = 0, failed = 0;
+};
+
+/// Random states and increments up to `max_strain` per component: every result is finite,
+/// has p > 0, satisfies f ≤ ε_f p, or is a failure that returned the start state.
+inline RobustnessTally check_robustness(const SanisandParams& params, int cases, double max_strain,
+                                 unsigned seed, const IntegrationOptions& options = {}) {
+  std::mt19937_64 rng(seed);
+  RobustnessTally tally;
+  for (int i = 0; i < cases; ++i) {
+    const SanisandState start = random_state(params, rng);
+    const Sym3 d_eps = random_increment(rng, max_strain);
+    const auto result = update(params, start, d_eps, options);
+    const double p = tensor::mean(result.state.stress);
+    EXPECT_TRUE(result.state.stress.allFinite() && result.state.alpha.allFinite() &&
+                result.state.fabric.allFinite() && std::isfinite(result.state.void_ratio))
+        << "case " << i;
+    EXPECT_GT(p, 0.0) << "case " << i;
+    const double l = result.state.liquefaction_factor;
+    EXPECT_TRUE(l >= 0.0 && l <= 1.0) << "case " << i << " l = " << l;
+    if (result.info.status == Status::failed) {
+      ++tally.failed;
+      EXPECT_EQ(result.state, start) << "a failure must return the start state";
+      continue;
+    }
+    result.info.status == Status::ok ? ++tally.ok : ++tally.unreliable;
+    EXPECT_LE(yield_function(params, result.state.stress, result.state.alpha),
+              options.yield_tolerance * p * (1 + 1e-12))
+        << "case " << i;
+    if (::testing::Test::HasFailure()) break;  // one dumped case is enough
+  }
+  return tally;
+}
+
+/// Objectivity: rotating the state and the increment rotates the result.
+inline void check_objectivity(const SanisandParams& params, int cases, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  for (int i = 0; i < cases; ++i) {
+    const SanisandState start = random_state(params, rng);
+    const Sym3 d_eps = random_increment(rng, 2e-4);
+    const Sym3 Q = random_rotation(rng);
+    auto rotate = [&](const Sym3& a) -> Sym3 { return tensor::symmetrize(Q * a * Q.transpose()); };
+    SanisandState rotated = start;
+    rotated.stress = rotate(start.stress);
+    rotated.alpha = rotate(start.alpha);
+    rotated.alpha_in = rotate(start.alpha_in);
+    rotated.alpha_in_previous = rotate(start.alpha_in_previous);
+    rotated.fabric = rotate(start.fabric);
+    const auto plain = update(params, start, d_eps, {});
+    const auto turned = update(params, rotated, rotate(d_eps), {});
+    ASSERT_EQ(plain.info.status, turned.info.status) << "case " << i;
+    const Sym3 expected = rotate(plain.state.stress);
+    const double error = tensor::norm(turned.state.stress - expected) / tensor::norm(expected);
+    ASSERT_LT(error, 1e-10) << "case " << i;
+    const double alpha_error = tensor::norm(turned.state.alpha - rotate(plain.state.alpha));
+    ASSERT_LT(alpha_error, 1e-10 * std::max(1.0, tensor::norm(plain.state.alpha))) << "case " << i;
+  }
+}
+
+}  // namespace liquefy::material::testing

@@ -1,0 +1,22 @@
+// Long property runs (10^6 seeded cases): executable test_material_long, run by
+// `make validate` (scripts/validate selects gtest names starting with "Long"); not in ctest.
+
+#include <gtest/gtest.h>
+
+#include "material/sanisand_table.hpp"
+#include "property_checks.hpp"
+
+using namespace liquefy;
+using namespace liquefy::material;
+using namespace liquefy::material::testing;
+
+TEST(LongSanisandProperties, RandomStatesAndIncrementsMillion) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65");
+  const RobustnessTally tally =
+      check_robustness(params, 1000000, 1e-2, 99, {.substep_tolerance = 0.1});
+  EXPECT_LT(tally.failed, 1000) << "ok " << tally.ok << " unreliable " << tally.unreliable;
+}
+
+TEST(LongSanisandProperties, ObjectiveUnderRandomRotationsMillion) {
+  check_objectivity(sanisand_from_table("toyoura"), 1000000, 13);
+}
