@@ -33,7 +33,7 @@ void run_single(app::RunContext& ctx, const lab::LabCase& lab_case) {
   summary["results"] = "results.csv";
   summary["metrics"] = "metrics.json";
   summary["warnings"] = lab_case.warnings;
-  ctx.manifest.result_type = "lab";
+  ctx.manifest.result_type = lab_case.iso_error ? "lab_iso_error" : "lab";
   ctx.manifest.extra_json = summary.dump();
 }
 

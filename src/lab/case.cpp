@@ -353,6 +353,15 @@ LabCase read_lab_case(io::TableReader& root) {
     lab_case.output.every = output->integer("every", 1, 1'000'000'000, 1);
     output->finish();
   }
+  if (auto iso = root.optional_table("iso_error")) {
+    IsoErrorOptions options;
+    options.max_strain = iso->real("max_strain", io::Range::positive(), options.max_strain);
+    options.points = static_cast<int>(iso->integer("points", 2, 401, options.points));
+    options.reference_increment =
+        iso->real("reference_increment", io::Range::positive(), options.reference_increment);
+    iso->finish();
+    lab_case.iso_error = options;
+  }
   auto stages = root.tables("stage", true);
   for (std::size_t i = 0; i < stages.size(); ++i) {
     test.stages.push_back(read_stage(stages[i], i, test.model, initial));

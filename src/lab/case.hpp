@@ -2,10 +2,12 @@
 // A lab case file (TOML) → LabTest. Keys are listed in docs/lab.md; every value is validated
 // with a message naming the key, the value and the allowed range.
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "io/case_file.hpp"
+#include "lab/iso_error.hpp"
 #include "lab/protocol.hpp"
 
 namespace liquefy::lab {
@@ -19,6 +21,8 @@ struct LabCase {
   OutputOptions output;
   std::string model_label;  ///< "sanisand-sf (ottawa-f65)", "linear_elastic", ...
   std::vector<std::string> warnings;  ///< parameters outside their calibrated range
+  /// [iso_error]: after the stages, an iso-error map from the final state (iso_error.csv).
+  std::optional<IsoErrorOptions> iso_error;
 };
 
 /// [material]: `model = "sanisand"` (default) with `preset`, `sf`, `overshooting` and any

@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <optional>
 
 #include "core/error.hpp"
 #include "io/csv.hpp"
+#include "lab/iso_error.hpp"
 
 namespace liquefy::lab {
 namespace {
@@ -122,6 +124,40 @@ class ColumnStatistics {
   std::vector<double> initial_, last_, min_, max_;
   std::map<std::string, double> stage_values_;
 };
+
+/// iso_error.csv (one row per grid point) and iso_error.* quantities.
+void write_iso_error(const LabCase& lab_case, RunOutput& output, const std::filesystem::path& dir) {
+  const auto map = iso_error_map(lab_case.test.model, output.result.final_state,
+                                 lab_case.test.integration, *lab_case.iso_error);
+  io::CsvWriter csv(dir / "iso_error.csv", {"d_eps_a", "d_eps_r", "error", "error_pct", "substeps", "failed"});
+  double largest = 0.0;
+  int below_1pct = 0;
+  int counted = 0;
+  int failed = 0;
+  for (const auto& point : map) {
+    csv.row({point.d_eps_a, point.d_eps_r, point.error, 100.0 * point.error,
+             static_cast<double>(point.substeps), point.failed ? 1.0 : 0.0});
+    if (point.d_eps_a == 0.0 && point.d_eps_r == 0.0) continue;
+    ++counted;
+    largest = std::max(largest, point.error);
+    if (point.error < 0.01) ++below_1pct;
+    if (point.failed) ++failed;
+  }
+  csv.finalize();
+  output.quantities["iso_error.max"] = largest;
+  output.quantities["iso_error.fraction_below_1pct"] =
+      counted > 0 ? static_cast<double>(below_1pct) / counted : 1.0;
+  output.quantities["iso_error.failed_points"] = failed;
+  // The error of the smallest non-zero increment along Δε_a (the grid's inner ring).
+  const int n = lab_case.iso_error->points;
+  const auto centre = static_cast<std::size_t>((n / 2) * n + n / 2);
+  if (n % 2 == 1 && centre + 1 < map.size()) {
+    output.quantities["iso_error.inner_ring_max"] =
+        std::max({map[centre + 1].error, map[centre - 1].error,
+                  map[centre + static_cast<std::size_t>(n)].error,
+                  map[centre - static_cast<std::size_t>(n)].error});
+  }
+}
 
 }  // namespace
 
@@ -247,6 +283,9 @@ RunOutput run_case(const LabCase& lab_case, const std::filesystem::path& dir, co
   output.quantities["steps"] = static_cast<double>(output.result.steps);
   output.quantities["unreliable_steps"] = static_cast<double>(output.result.unreliable_steps);
   if (!output.result.stages.empty()) output.quantities["final.l"] = output.result.stages.back().final_l;
+  if (lab_case.iso_error && !output.result.cancelled) {
+    write_iso_error(lab_case, output, dir);
+  }
   return output;
 }
 

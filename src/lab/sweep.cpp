@@ -135,7 +135,7 @@ std::vector<SweepMember> run_sweep(const io::CaseFile& base, const std::vector<S
       // Each member folder is a run of its own (plots overlay members by their run.json).
       io::RunManifest manifest;
       manifest.command = "lab";
-      manifest.result_type = "lab";
+      manifest.result_type = "lab";  // iso-error maps of members: lab_sweep draws them
       manifest.case_file = name;
       manifest.case_name = fmt::format("{} {}", base.name(), member.folder);
       manifest.overrides = member.overrides;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
+#include "lab/iso_error.hpp"
 #include "lab_test_support.hpp"
 
 namespace liquefy::lab {
@@ -191,6 +192,26 @@ TEST(LabProtocols, GeneralStageRunsItsConditions) {
   const Sym3 s = material::stress(result.final_state);
   EXPECT_NEAR(tensor::mean(s), 120e3, 1e-3);
   EXPECT_EQ(result.stages[0].end_reason, "steps");
+}
+
+}  // namespace
+}  // namespace liquefy::lab
+
+namespace liquefy::lab {
+namespace {
+
+TEST(LabIsoError, LinearElasticityHasNoIntegrationError) {
+  const auto model = testing::elastic_model();
+  const auto start = testing::elastic_state(testing::isotropic(100e3));
+  const auto map = iso_error_map(model, start, {}, {.max_strain = 1e-3, .points = 5,
+                                                    .reference_increment = 1e-5});
+  ASSERT_EQ(map.size(), 25u);
+  EXPECT_DOUBLE_EQ(map.front().d_eps_a, -1e-3);
+  EXPECT_DOUBLE_EQ(map.back().d_eps_r, 1e-3);
+  for (const auto& point : map) {
+    EXPECT_LT(point.error, 1e-12) << point.d_eps_a << " " << point.d_eps_r;
+    EXPECT_FALSE(point.failed);
+  }
 }
 
 }  // namespace

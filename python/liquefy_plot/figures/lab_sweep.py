@@ -110,7 +110,30 @@ def side_by_side(results_dir):
     return fig
 
 
+def iso_error_maps(results_dir):
+    """One iso-error colour map per member (members of a sweep with an [iso_error] table)."""
+    import importlib.util
+
+    from liquefy_plot.results import read_csv
+
+    rows = _rows(results_dir)
+    folders = [r for r in rows if (Path(results_dir) / r["folder"] / "iso_error.csv").is_file()]
+    if not folders:
+        return _note("no member has an iso-error map")
+    spec = importlib.util.spec_from_file_location(
+        "liquefy_plot.figures.lab_iso_error", Path(__file__).with_name("lab_iso_error.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    swept = _axes(rows)
+    fig, axes = new_figure(1, len(folders), squeeze=False)
+    for ax, row in zip(axes[0], folders):
+        module.draw_map(ax, fig, read_csv(Path(results_dir) / row["folder"] / "iso_error.csv"))
+        ax.set_title(", ".join(f"{k} = {row[k]}" for k in swept) or row["folder"])
+    return fig
+
+
 FIGURES = [
+    Figure("iso_error_maps", iso_error_maps),
     Figure("csr_n", csr_n),
     Figure("csr_n_liquefaction", csr_n_liquefaction),
     Figure("side_by_side", side_by_side),
