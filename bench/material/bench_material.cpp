@@ -101,14 +101,14 @@ Workload cyclic_dss(const char* preset, bool sf, double csr, int cycles, double 
   return w;
 }
 
-void replay(benchmark::State& bench, const Workload& w) {
+void replay(benchmark::State& bench, const Workload& w, const IntegrationOptions& options = {}) {
   long long substeps = 0, iterations = 0;
   for (auto _ : bench) {
     SanisandState state = w.start;
     substeps = 0;
     iterations = 0;
     for (const Sym3& d : w.increments) {
-      const auto r = update(w.params, state, d, {});
+      const auto r = update(w.params, state, d, options);
       state = r.state;
       substeps += r.info.substeps;
       iterations += r.info.iterations;
@@ -145,4 +145,18 @@ LIQUEFY_WORKLOAD(CyclicTriaxial_ToyouraSf,
 // Ottawa F-65, σ'v0 102 kPa, e0 0.5836, CSR 0.174, 40 cycles.
 LIQUEFY_WORKLOAD(CyclicDSS_OttawaReference, cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
 LIQUEFY_WORKLOAD(CyclicDSS_OttawaSf, cyclic_dss("ottawa-f65", true, 0.174, 40, 1e-5));
+
+// The same histories with ε_s = 1e-2 (drained-curve error 1e-3 instead of 5e-5 against
+// ε_s = 1e-4, see docs/material.md): the cost is dominated by the number of sub-increments.
+void DrainedTriaxial_ToyouraDM04_eps_s_1e2(benchmark::State& bench) {
+  static const Workload workload = drained_triaxial("toyoura-dm04", 100e3, 0.833, 1e-5, 0.25);
+  replay(bench, workload, {.substep_tolerance = 1e-2});
+}
+BENCHMARK(DrainedTriaxial_ToyouraDM04_eps_s_1e2)->Unit(benchmark::kMillisecond);
+void CyclicTriaxial_ToyouraDM04_eps_s_1e2(benchmark::State& bench) {
+  static const Workload workload =
+      cyclic_triaxial("toyoura-dm04", false, 293e3, 0.808, 114.2e3, 1e-5, 400000);
+  replay(bench, workload, {.substep_tolerance = 1e-2});
+}
+BENCHMARK(CyclicTriaxial_ToyouraDM04_eps_s_1e2)->Unit(benchmark::kMillisecond);
 }  // namespace
