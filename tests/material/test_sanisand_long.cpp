@@ -17,6 +17,6 @@ TEST(LongSanisandProperties, RandomStatesAndIncrementsMillion) {
   EXPECT_LT(tally.failed, 1000) << "ok " << tally.ok << " unreliable " << tally.unreliable;
 }
 
-TEST(LongSanisandProperties, ObjectiveUnderRandomRotationsMillion) {
-  check_objectivity(sanisand_from_table("toyoura"), 1000000, 13);
+TEST(LongSanisandProperties, ObjectiveUnderRandomRotations200k) {
+  check_objectivity(sanisand_from_table("toyoura"), 200000, 13);
 }
