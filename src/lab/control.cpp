@@ -160,6 +160,24 @@ StepControl::StepControl(std::vector<Condition> conditions) : conditions_(std::m
   if (stress_rows_ == 0) direct_strain_ = strain_rows.fullPivLu().solve(targets);
 }
 
+StepControl StepControl::aiming_at(const std::vector<double>& goals,
+                                   const Voigt6& current_stress) const {
+  StepControl copy = *this;
+  for (std::size_t i = 0; i < copy.conditions_.size() && i < goals.size(); ++i) {
+    auto& condition = copy.conditions_[i];
+    if (condition.on == On::stress) condition.target = goals[i] - condition.row.dot(current_stress);
+  }
+  return copy;
+}
+
+std::vector<double> StepControl::stress_values(const Voigt6& stress) const {
+  std::vector<double> values(conditions_.size(), 0.0);
+  for (std::size_t i = 0; i < conditions_.size(); ++i) {
+    if (conditions_[i].on == On::stress) values[i] = conditions_[i].row.dot(stress);
+  }
+  return values;
+}
+
 StepControl StepControl::scaled(double factor) const {
   StepControl copy = *this;
   for (auto& condition : copy.conditions_) condition.target *= factor;

@@ -49,6 +49,12 @@ class StepControl {
   bool all_strain() const { return stress_rows_ == 0; }
   /// Scales every target (the same direction with a smaller step, or a reversal with −1).
   StepControl scaled(double factor) const;
+  /// A copy whose stress targets also remove the drift of earlier steps: each stress row's
+  /// target becomes target + (goal − row · current_stress), where `goals` (one per condition,
+  /// ignored for strain rows) is the value the row should have at the end of this step.
+  StepControl aiming_at(const std::vector<double>& goals, const Voigt6& current_stress) const;
+  /// row · stress for each condition (0 for strain rows): the goals of a held state.
+  std::vector<double> stress_values(const Voigt6& stress) const;
   /// The unique strain increment when all conditions are on strain.
   const Voigt6& direct_strain() const { return direct_strain_; }
 

@@ -196,9 +196,14 @@ class TestRunner {
     }
     long stage_steps = 0;
 
+    // Stress conditions of standard tests hold their stage-start values (nominal increments
+    // are zero), aimed at absolutely so solver tolerances do not accumulate into drift.
+    const std::vector<double> held = base.stress_values(start_stress);
     while (true) {
       if (cancelled()) return metrics.finish("cancelled");
-      const StepControl control = base.scaled(direction);
+      const StepControl control = base.all_strain()
+                                      ? base.scaled(direction)
+                                      : base.scaled(direction).aiming_at(held, current_stress());
       const double strain_before = driving_strain(stage, strain_ - start_strain);
       const double stress_before = controlled_stress(stage, current_stress());
       StepSolution solution = solve(stage, control, guess);
@@ -346,10 +351,15 @@ class TestRunner {
     const Voigt6 start_stress = current_stress();
     CycleMetrics metrics(stage.metrics, start_stress.head<3>().mean());
     ru_ = 0.0;
-    const StepControl control(stage.conditions);
-    Voigt6 guess = control.all_strain() ? control.direct_strain() : Voigt6::Zero();
+    const StepControl nominal(stage.conditions);
+    Voigt6 guess = nominal.all_strain() ? nominal.direct_strain() : Voigt6::Zero();
+    std::vector<double> goals = nominal.stress_values(start_stress);
     for (long i = 0; i < stage.steps; ++i) {
       if (cancelled()) return metrics.finish("cancelled");
+      for (std::size_t r = 0; r < goals.size(); ++r) {
+        if (nominal.conditions()[r].on == On::stress) goals[r] += nominal.conditions()[r].target;
+      }
+      const StepControl control = nominal.aiming_at(goals, current_stress());
       StepSolution solution = solve(stage, control, guess);
       guess = solution.strain_increment;
       const int substeps = solution.info.substeps;
