@@ -241,3 +241,56 @@ TEST(LabCase, SweepIsIndependentOfTheThreadCount) {
 
 }  // namespace
 }  // namespace liquefy::lab
+
+namespace liquefy::lab {
+namespace {
+
+TEST(LabCase, NonConvergenceNamesStageStepAndState) {
+  LabCase c = parse(kElastic + R"(
+[solver]
+max_iterations = 2
+[[stage]]
+type = "triaxial"
+drainage = "drained"
+target_axial_strain = 1e-3
+[[stage]]
+type = "triaxial"
+drainage = "drained"
+direction = "extension"
+target_axial_strain = 1e-3
+)");
+  // Two material updates are too few for a stress-controlled step from a cold start.
+  try {
+    (void)run_test(c.test, {});
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::numerical);
+    const std::string what = e.what();
+    EXPECT_NE(what.find("stage.0 (triaxial): step 1 not solved"), std::string::npos) << what;
+    EXPECT_NE(what.find("p' = 68 kPa"), std::string::npos) << what;  // (51 + 51 + 102) / 3
+  }
+}
+
+TEST(LabCase, CancelledRunFinalizesItsPartialResults) {
+  const LabCase c = parse(kElastic + R"(
+[[stage]]
+type = "simple_shear"
+csr = 0.1
+max_cycles = 100
+)");
+  const fs::path dir = fresh_dir("cancel");
+  RunHooks hooks;
+  long seen = 0;
+  hooks.on_step = [&](const StepRecord&) { ++seen; };
+  hooks.cancelled = [&] { return seen > 100; };
+  const RunOutput out = run_case(c, dir, hooks);
+  EXPECT_TRUE(out.result.cancelled);
+  const std::string csv = read(dir / "results.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 101);
+  const auto metrics = nlohmann::json::parse(read(dir / "metrics.json"));
+  EXPECT_TRUE(metrics["cancelled"].get<bool>());
+  EXPECT_EQ(metrics["stages"][0]["end"], "cancelled");
+}
+
+}  // namespace
+}  // namespace liquefy::lab
