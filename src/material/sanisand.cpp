@@ -179,12 +179,13 @@ bool SanisandTraits::elastic_predictor(const Params& params, State& state, const
 }
 
 void SanisandTraits::begin_plastic(const Params& params, const State& start, State& trial) {
+  // n ∝ s − p α (p > 0), so the sign of (α − α_in) : n needs no normalisation.
   const double p = tensor::mean(trial.stress);
-  const Sym3 distance = tensor::deviator(trial.stress) / p - start.alpha;
-  const double distance_norm = tensor::norm(distance);
+  const Sym3 scaled_distance = tensor::deviator(trial.stress) - p * start.alpha;
+  if (tensor::contract(start.alpha - start.alpha_in, scaled_distance) > 0.0) return;  // same process
+  const double distance_norm = tensor::norm(scaled_distance);
   if (!(distance_norm > 0.0)) return;
-  const Sym3 n = distance / distance_norm;
-  if (tensor::contract(start.alpha - start.alpha_in, n) > 0.0) return;  // same loading process
+  const Sym3 n = scaled_distance / distance_norm;
 
   // Load reversal: α_in := f_α α_in* + (1 − f_α) α,  f_α = <1 − (e_eq^p / ē_eq^p)^n̄>.
   Sym3 alpha_in = start.alpha;
