@@ -330,7 +330,9 @@ void Simulation::update_servos() {
     const double stress = w.force / wall_area(w.axis);
     // Too much stress pushes the wall outwards: +axis for the upper wall, -axis for the lower.
     const double error = stress - w.target_stress;
-    const double speed = w.servo_gain > 0.0
+    // A wall touching nothing has no stiffness to scale by: it approaches at the bound.
+    const double speed = w.servo_gain <= 0.0 && w.contacts == 0 && error < 0.0 ? -w.servo_max_speed
+                         : w.servo_gain > 0.0
                              ? w.servo_gain * error
                              : error * wall_area(w.axis) / (std::max(w.contacts, 1) * law_.normal.k * w.servo_relax_time);
     const double outward = std::clamp(speed, -w.servo_max_speed, w.servo_max_speed);

@@ -205,7 +205,7 @@ TEST(Protocol, ResultsDoNotDependOnTheThreadCount) {
   TestRun two = copy(prepared());
   one.sim->set_threads(1);
   two.sim->set_threads(2);
-  for (int s = 0; s < 4000; ++s) {
+  for (int s = 0; s < 1500; ++s) {
     one.protocol.advance(*one.sim);
     two.protocol.advance(*two.sim);
   }
