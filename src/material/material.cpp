@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "core/error.hpp"
 
 namespace liquefy::material {
@@ -186,6 +188,34 @@ std::optional<double> state_variable(const MaterialModel& model, const MaterialS
     return std::nullopt;
   }
   return state_variable(state, name);
+}
+
+namespace {
+std::string components(const Sym3& a) {
+  const Voigt6 v = tensor::to_voigt_stress(a);
+  return fmt::format("[{:.17g}, {:.17g}, {:.17g}, {:.17g}, {:.17g}, {:.17g}]", v(0), v(1), v(2),
+                     v(3), v(4), v(5));
+}
+}  // namespace
+
+std::string describe(const MaterialState& state) {
+  return std::visit(
+      [](const auto& s) -> std::string {
+        using State = std::decay_t<decltype(s)>;
+        std::string out = fmt::format("stress (xx,yy,zz,xy,yz,xz) Pa = {}, e = {:.17g}",
+                                      components(s.stress), s.void_ratio);
+        if constexpr (std::is_same_v<State, SanisandState>) {
+          out += fmt::format(
+              ", alpha = {}, alpha_in = {}, alpha_in_previous = {}, z = {}, p_in = {:.17g}, "
+              "eq_plastic_strain = {:.17g}, l = {:.17g}",
+              components(s.alpha), components(s.alpha_in), components(s.alpha_in_previous),
+              components(s.fabric), s.p_in, s.eq_plastic_strain, s.liquefaction_factor);
+        } else if constexpr (std::is_same_v<State, MohrCoulombState>) {
+          out += fmt::format(", plastic_multiplier = {:.17g}", s.plastic_multiplier);
+        }
+        return out;
+      },
+      state);
 }
 
 std::optional<double> yield_function_ratio(const MaterialModel& model, const MaterialState& state) {

@@ -7,6 +7,7 @@
 
 #include <optional>
 #include <span>
+#include <string>
 #include <string_view>
 #include <variant>
 
@@ -77,6 +78,10 @@ std::optional<double> state_variable(const MaterialState& state, std::string_vie
 /// f / p of a state against its model's yield surface (≤ 0 inside); nullopt for models
 /// without one (linear elastic). Mohr–Coulomb: the largest plane value over max(|p|, c, 1 Pa).
 std::optional<double> yield_function_ratio(const MaterialModel& model, const MaterialState& state);
+
+/// Every field of a state on one line (full precision), for the message a solver writes when
+/// an update comes back `failed`.
+std::string describe(const MaterialState& state);
 
 /// Returns a state with f ≈ 0 (Sloan et al. 2001) after a solver averaged several states;
 /// states already inside the surface and models without one come back unchanged.

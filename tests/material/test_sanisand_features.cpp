@@ -314,4 +314,8 @@ TEST(SanisandInput, InitialStateHelpers) {
   EXPECT_NEAR(*state_variable(model, any, "alpha_zz"), s.alpha(2, 2), 0);
   EXPECT_FALSE(state_variable(model, any, "nonsense").has_value());
   EXPECT_NEAR(*yield_function_ratio(model, any), -std::sqrt(2.0 / 3.0) * params.m, 1e-14);
+  const std::string dump = describe(any);
+  EXPECT_NE(dump.find("102000"), std::string::npos) << dump;
+  EXPECT_NE(dump.find("l = 0"), std::string::npos) << dump;
+  EXPECT_NE(dump.find("alpha_in"), std::string::npos) << dump;
 }
