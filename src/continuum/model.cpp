@@ -276,13 +276,15 @@ TimestepInfo Model::timestep_info(const DynamicOptions& options) {
   if (dirty_) assemble();
   TimestepInfo info;
   info.mechanical = std::numeric_limits<double>::infinity();
+  info.skeleton = std::numeric_limits<double>::infinity();
   info.fluid = std::numeric_limits<double>::infinity();
   for (std::size_t z = 0; z < zones_.size(); ++z) {
     if (!zones_[z].active) continue;
-    double modulus = zone_constrained_modulus(static_cast<int>(z));
-    if (fluid_enabled_) modulus += fluid_.water_bulk_modulus / zone_porosity(static_cast<int>(z));
-    const double cp = std::sqrt(modulus / zones_[z].density);
-    info.mechanical = std::min(info.mechanical, geometry_[z].area / (cp * geometry_[z].max_diagonal));
+    const double skeleton = zone_constrained_modulus(static_cast<int>(z));
+    const double fluid = fluid_enabled_ ? fluid_.water_bulk_modulus / zone_porosity(static_cast<int>(z)) : 0.0;
+    const double size = geometry_[z].area / geometry_[z].max_diagonal;
+    info.mechanical = std::min(info.mechanical, size / std::sqrt((skeleton + fluid) / zones_[z].density));
+    info.skeleton = std::min(info.skeleton, size / std::sqrt(skeleton / zones_[z].density));
   }
   if (fluid_enabled_ && flow_) {
     // Gershgorin bound on the conductance matrix: forward Euler stays stable while
@@ -306,12 +308,14 @@ TimestepInfo Model::timestep_info(const DynamicOptions& options) {
     }
   }
   // Stiffness-proportional damping lowers the limit: Δt ≤ (2/ω_max)(√(1+λ²) − λ), λ = βω_max/2.
+  // It damps the effective stress only, so it acts on the skeleton's highest frequency; the
+  // undamped pore-fluid stiffness keeps its own (undamped) limit.
   const double omega = 2.0 * std::numbers::pi * options.rayleigh_frequency;
   const double beta = options.rayleigh_xi / omega;
-  const double omega_max = 2.0 / info.mechanical;
+  const double omega_max = 2.0 / info.skeleton;
   const double lambda = 0.5 * beta * omega_max;
   info.rayleigh_factor = std::sqrt(1.0 + lambda * lambda) - lambda;
-  info.chosen = options.safety_factor * std::min(info.mechanical * info.rayleigh_factor, info.fluid);
+  info.chosen = options.safety_factor * std::min({info.mechanical, info.skeleton * info.rayleigh_factor, info.fluid});
   return info;
 }
 

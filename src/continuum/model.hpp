@@ -67,9 +67,10 @@ struct DynamicOptions {
 /// Critical time steps, printed by the drivers before a dynamic stage.
 struct TimestepInfo {
   double mechanical = 0.0;  ///< min over zones A / (C_p d_max), C_p with K_w/n when coupled
+  double skeleton = 0.0;    ///< the same without the pore fluid (what Rayleigh β damps)
   double fluid = 0.0;       ///< diffusivity limit (infinite when flow is off)
-  double rayleigh_factor = 1.0;  ///< reduction for stiffness-proportional damping
-  double chosen = 0.0;      ///< safety × min(...)
+  double rayleigh_factor = 1.0;  ///< reduction of the skeleton limit by stiffness-proportional damping
+  double chosen = 0.0;      ///< safety × min(mechanical, skeleton × rayleigh_factor, fluid)
 };
 
 class Model {

@@ -396,16 +396,14 @@ SlopeRunResult run_slope_case(TableReader& root, const std::filesystem::path& ou
   FluidProperties fluid;
   double water_level = 0.0;
   bool fluid_on = false;
+  long long fluid_from_stage = 0;  // dry construction stages come first in a submerged slope
   if (auto t = root.optional_table("fluid")) {
     fluid_on = t->boolean("enabled", true);
     fluid.water_bulk_modulus = t->real("water_bulk_modulus_kpa", Range::positive(), 2.2e6) * 1e3;
     fluid.water_unit_weight = t->real("water_unit_weight_kn_m3", Range::positive(), 9.81) * 1e3;
     water_level = t->real("water_level", Range::any());
+    fluid_from_stage = t->integer("from_stage", 0, 100000, 0);
     t->finish();
-    if (fluid_on) {
-      model.enable_fluid(fluid);
-      model.initialize_hydrostatic(water_level);
-    }
   }
   const double gravity = model_gravity;
   const auto hydrostatic = [&](Point2 p) { return std::max(0.0, fluid.water_density() * gravity * (water_level - p.z)); };
@@ -462,11 +460,16 @@ SlopeRunResult run_slope_case(TableReader& root, const std::filesystem::path& ou
       const StageConfig& sc = stages[si];
       const std::string prefix = fmt::format("stage.{}.", si);
       model.set_stage_name(sc.name);
-      if (!sc.activate.empty()) model.set_active(sc.activate, true);
       if (!sc.deactivate.empty()) model.set_active(sc.deactivate, false);
+      if (!sc.activate.empty()) model.set_active(sc.activate, true);
+      if (fluid_on && fluid_from_stage == static_cast<long long>(si)) {
+        model.enable_fluid(fluid);
+        model.initialize_hydrostatic(water_level);
+      }
       if (!sc.switch_material.empty()) {
         const MaterialEntry& m = materials.at(sc.switch_material);
         model.switch_material(m.group, m.model, m.void_ratio);
+        model.set_density(m.group, m.density);
         if (m.permeability) model.set_permeability(m.group, *m.permeability);
       }
       for (const auto& [group, axis] : sc.fixes) {
@@ -535,10 +538,10 @@ SlopeRunResult run_slope_case(TableReader& root, const std::filesystem::path& ou
           }
         }
         if (!quiet) {
-          std::printf("stage %zu '%s' (dynamic): dt = %.4g s (mechanical limit %.4g s, with K_w/n when coupled; fluid limit %.4g s; "
-                      "Rayleigh factor %.3f, safety %.2f), %.0f steps\n",
-                      si, sc.name.c_str(), model.timestep(), info.mechanical, info.fluid, info.rayleigh_factor,
-                      sc.dynamics.safety_factor, std::ceil(sc.duration / model.timestep()));
+          std::printf("stage %zu '%s' (dynamic): dt = %.4g s = safety %.2f x min(mechanical %.4g s [K_w/n included when "
+                      "coupled], skeleton %.4g s x Rayleigh factor %.3f, fluid diffusion %.4g s); %.0f steps\n",
+                      si, sc.name.c_str(), model.timestep(), sc.dynamics.safety_factor, info.mechanical, info.skeleton,
+                      info.rayleigh_factor, info.fluid, std::ceil(sc.duration / model.timestep()));
         }
         result.quantities[prefix + "timestep_s"] = model.timestep();
         dynamic_rows_begin = series.rows.size();
