@@ -1,5 +1,6 @@
 #include "dense_packing.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -27,6 +28,7 @@ Packing dense_packing(const std::filesystem::path& dir) {
     std::fprintf(stderr, "bench_dem: preparing the dense 4913-sphere packing (once) into %s\n", file.c_str());
     ContactParams soft = benchmark_contact();
     soft.k_n = 1e4;
+    soft.mu_s = 0.2;
     Simulation sim(soft, {.dt = 1e-7, .skin = 2e-4, .threads = 0});
     Rng rng(2026);
     LatticeSpec spec;  // the source's 17^3 lattice, R in [0.4, 1.2] mm
@@ -41,9 +43,29 @@ Packing dense_packing(const std::filesystem::path& dir) {
     Protocol protocol(config);
     protocol.set_contact_duration(t_c);
     sim.initialize();
+    // Affine compression of positions and walls (strain per step proportional to the
+    // remaining stress error) instead of walls pushing a gas: every grain moves with the
+    // strain field, so the packing jams in ~10^4 steps rather than ~10^6 of wall travel.
+    for (int s = 0; s < 60000; ++s) {
+      const double p = (sim.wall_stress(0) + sim.wall_stress(1) + sim.wall_stress(2)) / 3.0;
+      if (p >= 0.98 * config.sigma_w) break;
+      const double shrink = 1.0 - 2e-5 * std::max(0.0, 1.0 - p / config.sigma_w);
+      for (V3& x : sim.particles.position) x *= shrink;
+      for (Wall& w : sim.walls) w.position *= shrink;
+      sim.step();
+      if (s % 5000 == 0)
+        std::fprintf(stderr, "  step %d: mean wall stress %.4g Pa, box %.4g mm\n", s, p, sim.box_length(0) * 1e3);
+    }
     protocol.begin(sim);
-    while (protocol.state().phase == Phase::compress) protocol.advance(sim);
-    for (int s = 0; s < 20000; ++s) protocol.advance(sim);
+    for (int s = 0; s < 10000; ++s) protocol.advance(sim);  // servo settles the stress
+    std::fprintf(stderr, "  prepared: wall stresses %.4g %.4g %.4g Pa (target 100), solid fraction %.4f, %zu contacts\n",
+                 sim.wall_stress(0, 1), sim.wall_stress(1, 1), sim.wall_stress(2, 1),
+                 [&] {
+                   double v = 0;
+                   for (double r : sim.particles.radius) v += 4.0 / 3.0 * M_PI * r * r * r;
+                   return v / sim.box_volume();
+                 }(),
+                 sim.contact_count());
     for (auto& v : sim.particles.velocity) v = {};
     for (auto& w : sim.particles.angular_velocity) w = {};
     write_particle_file(file, sim);
