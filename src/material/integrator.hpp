@@ -56,13 +56,13 @@ inline int substep_count(double trial_norm, double p, double tolerance, int max_
 }
 }  // namespace detail
 
-/// Elastic predictor + cutting-plane return over one sub-increment. On success `state` is the
-/// end state; on failure it is unspecified and the caller restarts from its copy.
+/// Elastic predictor + cutting-plane return over one sub-increment. `state` enters as a copy
+/// of `start`; on success it is the end state, on failure it is unspecified.
 template <class M>
-bool integrate_substep(const typename M::Params& params, typename M::State& state,
-                       const Sym3& d_strain, const IntegrationOptions& options, double p_min,
-                       UpdateInfo& info, bool& plastic) {
-  const typename M::State start = state;
+bool integrate_substep(const typename M::Params& params, const typename M::State& start,
+                       typename M::State& state, const Sym3& d_strain,
+                       const IntegrationOptions& options, double p_min, UpdateInfo& info,
+                       bool& plastic) {
   StepFlags flags;
   if (!M::elastic_predictor(params, state, d_strain, p_min, flags)) return false;
   double f = M::yield(params, state);
@@ -119,15 +119,20 @@ UpdateResult<typename M::State> integrate(const typename M::Params& params,
   const long long total = static_cast<long long>(k) * kUnitsPerSubstep;
   long long done = 0;
   long long chunk = kUnitsPerSubstep;
-  State current = start;
+  // Two buffers swapped by index: one state copy per sub-increment.
+  State buffers[2] = {start, start};
+  int current_index = 0;
   bool last_plastic = false;
   while (done < total) {
     const long long size = std::min(chunk, total - done);
     const double fraction = static_cast<double>(size) / static_cast<double>(total);
-    State next = current;
+    const State& from = buffers[current_index];
+    State& next = buffers[1 - current_index];
+    next = from;
     bool plastic = false;
-    if (integrate_substep<M>(params, next, fraction * d_strain, options, p_min, info, plastic)) {
-      current = next;
+    if (integrate_substep<M>(params, from, next, fraction * d_strain, options, p_min, info,
+                             plastic)) {
+      current_index = 1 - current_index;
       done += size;
       ++info.substeps;
       last_plastic = plastic;
@@ -140,6 +145,7 @@ UpdateResult<typename M::State> integrate(const typename M::Params& params,
     if (info.substeps + 1 > options.max_substeps * 64) return fail();
   }
 
+  const State& current = buffers[current_index];
   const double p_end = M::pressure(current);
   const double f_end = M::yield(params, current);
   if (!detail::all_finite(current.stress) || !(p_end > 0.0) || !std::isfinite(f_end)) {
