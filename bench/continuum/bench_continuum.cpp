@@ -1,6 +1,6 @@
 // µs per step per zone of the continuum platform on the LEAP-UCD-2017 sloping mesh
 // (40 × 8 = 320 zones; the 5,000- and 50,000-zone variants refine it), elastic,
-// SANISAND(-Sf) zones, dry and coupled, dynamic steps with Rayleigh damping, 1 and 2 threads.
+// Mohr–Coulomb and SANISAND(-Sf) zones, dry and coupled, dynamic steps with Rayleigh damping, 1 and 2 threads.
 //
 //   bench_continuum --benchmark_filter='Step/sanisand_sf/coupled/320'
 // Counters: us_per_step, us_per_zone_step.
@@ -17,7 +17,7 @@ using namespace liquefy::continuum;
 
 namespace {
 
-enum class Kind { elastic, sanisand, sanisand_sf };
+enum class Kind { elastic, mohr_coulomb, sanisand, sanisand_sf };
 
 Model leap_model(int zones_wide, int zones_high, Kind kind, bool coupled) {
   LayeredMeshSpec spec{.x_min = 0, .x_max = 20, .zones_wide = zones_wide, .z_base = 0};
@@ -25,15 +25,24 @@ Model leap_model(int zones_wide, int zones_high, Kind kind, bool coupled) {
   Model model(layered_mesh(spec));
   const double water_level = 5.375, gw = 9810.0;
   material::MaterialModel sand = material::LinearElasticParams::from_moduli(622e6, 239e6);
-  if (kind != Kind::elastic) {
+  if (kind == Kind::mohr_coulomb) sand = material::MohrCoulombParams::make(622e6, 239e6, 31.0, 0.0, 0.0);
+  if (kind == Kind::sanisand || kind == Kind::sanisand_sf) {
     material::SanisandSwitches switches;
     switches.sf = kind == Kind::sanisand_sf;
     sand = material::sanisand_from_table("ottawa-f65", {}, switches);
   }
   model.set_density("all", coupled ? 2030 : 1658);
   model.fix("base", Axis::z);
-  // A uniform 30 kPa isotropic start: the benchmark times the step, not the initial state.
-  model.set_material("all", sand, 0.607, 30e3 * Sym3::Identity());
+  model.set_material("all", sand, 0.607, 2e3 * Sym3::Identity());
+  // Geostatic start (σ'_v = γ' depth, K0 = 0.5, at least 2 kPa) so SANISAND zones begin near
+  // equilibrium and the benchmark times shaking, not a collapse of the initial state.
+  const double buoyant = coupled ? 2030 * 9.81 - gw : 1658 * 9.81;
+  for (int z = 0; z < model.zone_count(); ++z) {
+    const Point2 c = model.grid().zone_centroid(z);
+    const double depth = 4.875 - 1.75 * c.x / 20 - c.z;
+    const double sv = std::max(buoyant * depth, 2e3);
+    model.set_zone_stress(z, tensor::from_components(0.5 * sv, 0.5 * sv, sv, 0, 0, 0), 0.607);
+  }
   if (coupled) {
     model.set_permeability("all", 2.29e-4);
     model.enable_fluid({});
@@ -69,13 +78,17 @@ void sizes(benchmark::internal::Benchmark* b) {
   for (int threads : {1, 2}) b->Args({1, threads});
 }
 void scaling(benchmark::internal::Benchmark* b) {
-  for (int scale : {1, 4, 12}) b->Args({scale, 2});
+  for (int threads : {1, 2}) {
+    for (int scale : {1, 4, 12}) b->Args({scale, threads});
+  }
 }
 
 }  // namespace
 
 BENCHMARK_CAPTURE(Step, elastic/dry, Kind::elastic, false)->Apply(sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(Step, elastic/coupled, Kind::elastic, true)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Step, mohr_coulomb/dry, Kind::mohr_coulomb, false)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Step, mohr_coulomb/coupled, Kind::mohr_coulomb, true)->Apply(sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(Step, sanisand/dry, Kind::sanisand, false)->Apply(sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(Step, sanisand/coupled, Kind::sanisand, true)->Apply(sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(Step, sanisand_sf/dry, Kind::sanisand_sf, false)->Apply(sizes)->Unit(benchmark::kMicrosecond);

@@ -93,6 +93,12 @@ void Model::switch_material(const std::string& group, const material::MaterialMo
   dirty_ = true;
 }
 
+void Model::set_zone_stress(int zone, const Sym3& stress, double void_ratio) {
+  Zone& z = zones_[zone];
+  if (!z.has_material) throw input_error(fmt::format("zone {} has no material yet", zone), {.key = "zone"});
+  for (auto& s : z.state) s = material::initial_state(z.model, stress, void_ratio);
+}
+
 void Model::set_density(const std::string& group, double density) {
   if (!(density > 0)) {
     throw input_error("density must be positive", {.key = "density", .value = fmt::format("{}", density), .allowed = "> 0"});

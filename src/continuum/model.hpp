@@ -88,6 +88,9 @@ class Model {
   /// Model switch between stages: the new model's state is initialised from each triangle's
   /// current effective stress; `void_ratio` ≤ 0 keeps the current one.
   void switch_material(const std::string& zone_group, const material::MaterialModel& model, double void_ratio);
+  /// Initial stress of one zone (compression positive): a fresh state of its model on each
+  /// triangle, e.g. a geostatic field computed by the caller.
+  void set_zone_stress(int zone, const Sym3& stress, double void_ratio);
   void set_density(const std::string& zone_group, double density);  ///< total (saturated) [kg/m³]
   void set_permeability(const std::string& zone_group, double hydraulic_conductivity);  ///< k [m/s]
   /// Construction stages: inactive zones carry no mass, stiffness or load.
