@@ -37,8 +37,9 @@ void run_single(app::RunContext& ctx, const lab::LabCase& lab_case) {
   ctx.manifest.extra_json = summary.dump();
 }
 
-/// sweep.min.<q>, sweep.max.<q> and sweep.spread.<q> = (max − min) / max |q| over the members
-/// that all report <q>: how far apart the members are (convergence studies check the spread).
+/// sweep.min.<q>, sweep.max.<q>, sweep.spread.<q> = (max − min) / max |q| and
+/// sweep.last_change.<q> (last two members) over the members that all report <q>: how far
+/// apart the members are (convergence studies check these).
 void add_sweep_aggregates(const std::vector<lab::SweepMember>& members,
                           std::map<std::string, double>& quantities) {
   if (members.empty()) return;
@@ -59,6 +60,13 @@ void add_sweep_aggregates(const std::vector<lab::SweepMember>& members,
     quantities["sweep.min." + name] = low;
     quantities["sweep.max." + name] = high;
     quantities["sweep.spread." + name] = largest > 0.0 ? (high - low) / largest : 0.0;
+    // For a refinement sweep ordered coarse → fine: the change between the last two members.
+    if (members.size() >= 2) {
+      const double last = members.back().quantities.at(name);
+      const double before = members[members.size() - 2].quantities.at(name);
+      const double reference = std::max(std::abs(last), std::abs(before));
+      quantities["sweep.last_change." + name] = reference > 0.0 ? std::abs(last - before) / reference : 0.0;
+    }
   }
 }
 

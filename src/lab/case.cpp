@@ -347,6 +347,7 @@ LabCase read_lab_case(io::TableReader& root) {
     s.relative_tolerance = solver->real("relative_tolerance", io::Range::positive(), s.relative_tolerance);
     s.absolute_tolerance = solver->real("absolute_tolerance_pa", io::Range::positive(), s.absolute_tolerance);
     s.max_iterations = static_cast<int>(solver->integer("max_iterations", 2, 10000, s.max_iterations));
+    s.loose_tolerance = solver->real("loose_tolerance", io::Range::positive(), s.loose_tolerance);
     solver->finish();
   }
   if (auto output = root.optional_table("output")) {

@@ -264,7 +264,7 @@ StepSolution solve_step(const material::MaterialModel& model, const material::Ma
   Evaluation current = evaluate(strain, use_tangent);
   bool scale_set = false;
 
-  while (solution.iterations < options.max_iterations) {
+  while (true) {
     if (current.update.info.status == material::Status::failed) {
       solution.failure = "the material update failed";
       break;
@@ -273,6 +273,7 @@ StepSolution solve_step(const material::MaterialModel& model, const material::Ma
       solution.converged = true;
       break;
     }
+    if (solution.iterations >= options.max_iterations) break;
     Mat6 stiffness = current.update.tangent;
     if (!use_tangent || !stiffness.allFinite() || stiffness.isZero(0.0)) {
       use_tangent = false;
@@ -325,6 +326,13 @@ StepSolution solve_step(const material::MaterialModel& model, const material::Ma
       solution.failure = "no descent along the Newton direction (line search exhausted)";
       break;
     }
+  }
+  const bool material_failed = current.update.info.status == material::Status::failed;
+  if (!solution.converged && !material_failed &&
+      current.stress_violation <= options.loose_tolerance * std::max(std::abs(p_start), 1e3) &&
+      current.strain_violation <= 1e3 * strain_tolerance(strain)) {
+    solution.converged = true;
+    solution.loose = true;
   }
   if (!solution.converged && solution.failure.empty()) {
     solution.failure = fmt::format("no convergence in {} material updates", options.max_iterations);

@@ -70,6 +70,11 @@ struct SolverOptions {
   double relative_tolerance = 1e-6;
   double absolute_tolerance = 1e-6;
   int max_iterations = 40;
+  /// When the iteration stalls (a model whose response is not smooth in Δε, e.g. coarse
+  /// sub-stepping), a step within loose_tolerance · max(p, 1 kPa) is accepted and counted
+  /// as loose (reported in metrics.json); the next step's targets remove its error, so it
+  /// does not drift. Anything worse is a failure.
+  double loose_tolerance = 1e-4;
 };
 
 struct StepSolution {
@@ -79,6 +84,7 @@ struct StepSolution {
   int iterations = 0;       ///< material updates spent on this step
   double residual = 0.0;    ///< largest stress-condition violation [Pa]
   bool converged = false;
+  bool loose = false;       ///< accepted within loose_tolerance only
   std::string failure;      ///< why not, when not converged
 };
 

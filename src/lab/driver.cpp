@@ -81,6 +81,7 @@ class TestRunner {
     }
     result_.final_state = state_;
     result_.steps = step_;
+    result_.split_steps = split_steps_;
     return result_;
   }
 
@@ -117,10 +118,31 @@ class TestRunner {
   }
 
   StepSolution solve(const Stage& stage, const StepControl& control, const Voigt6& guess) const {
-    StepSolution solution =
-        solve_step(test_.model, state_, control, guess, test_.integration, test_.solver);
+    StepSolution solution = solve_from(state_, control, guess, 0);
     if (!solution.converged) fail_step(stage, solution);
     return solution;
+  }
+
+  /// A step the iteration cannot solve is split in two halves (recursively, up to 1/64): a
+  /// model whose response is not smooth in Δε (coarse sub-stepping) is often smooth over
+  /// the smaller increment. The halves are one recorded step.
+  StepSolution solve_from(const material::MaterialState& start, const StepControl& control,
+                          const Voigt6& guess, int depth) const {
+    StepSolution whole =
+        solve_step(test_.model, start, control, guess, test_.integration, test_.solver);
+    if (whole.converged || depth >= 6) return whole;
+    const StepControl half = control.scaled(0.5);
+    StepSolution first = solve_from(start, half, 0.5 * guess, depth + 1);
+    if (!first.converged) return first;
+    StepSolution second = solve_from(first.state, half, first.strain_increment, depth + 1);
+    if (!second.converged) return second;
+    second.strain_increment += first.strain_increment;
+    second.iterations += first.iterations + whole.iterations;
+    second.info.substeps += first.info.substeps;
+    second.loose = second.loose || first.loose;
+    second.residual = std::max(first.residual, second.residual);
+    ++split_steps_;
+    return second;
   }
 
   void accept(StepSolution&& solution) {
@@ -128,6 +150,8 @@ class TestRunner {
     strain_ += solution.strain_increment;
     ++step_;
     if (solution.info.status == material::Status::unreliable) ++result_.unreliable_steps;
+    if (solution.loose) ++result_.loose_steps;
+    result_.largest_residual = std::max(result_.largest_residual, solution.residual);
   }
 
   void report_progress(double stage_fraction) {
@@ -386,6 +410,7 @@ class TestRunner {
   int stage_index_ = 0;
   double ru_ = 0.0;
   TestResult result_;
+  mutable long split_steps_ = 0;
 };
 
 }  // namespace

@@ -275,6 +275,9 @@ RunOutput run_case(const LabCase& lab_case, const std::filesystem::path& dir, co
   csv.finalize();
   metrics["steps"] = output.result.steps;
   metrics["unreliable_steps"] = output.result.unreliable_steps;
+  metrics["loose_steps"] = output.result.loose_steps;
+  metrics["split_steps"] = output.result.split_steps;
+  metrics["largest_residual_pa"] = output.result.largest_residual;
   metrics["cancelled"] = output.result.cancelled;
   metrics["completed"] = !output.result.cancelled;
   write_metrics(output.result.stages);
@@ -282,6 +285,9 @@ RunOutput run_case(const LabCase& lab_case, const std::filesystem::path& dir, co
   statistics.finish(output.quantities);
   output.quantities["steps"] = static_cast<double>(output.result.steps);
   output.quantities["unreliable_steps"] = static_cast<double>(output.result.unreliable_steps);
+  output.quantities["loose_steps"] = static_cast<double>(output.result.loose_steps);
+  output.quantities["split_steps"] = static_cast<double>(output.result.split_steps);
+  output.quantities["largest_residual_pa"] = output.result.largest_residual;
   if (!output.result.stages.empty()) output.quantities["final.l"] = output.result.stages.back().final_l;
   if (lab_case.iso_error && !output.result.cancelled) {
     write_iso_error(lab_case, output, dir);

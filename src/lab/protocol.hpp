@@ -112,6 +112,9 @@ struct TestResult {
   material::MaterialState final_state;
   long steps = 0;
   long unreliable_steps = 0;
+  long loose_steps = 0;          ///< steps accepted within the loose tolerance only
+  long split_steps = 0;          ///< steps solved as halves (see the driver)
+  double largest_residual = 0.0; ///< largest stress-condition violation accepted [Pa]
   bool cancelled = false;
 };
 

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <unistd.h>
 
 #include "core/error.hpp"
 #include "lab/case.hpp"
@@ -64,7 +65,8 @@ Error input_failure(const std::string& text, const std::vector<std::string>& ove
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("liquefy_test_lab_" + name);
+  const fs::path dir = fs::temp_directory_path() /
+                       ("liquefy_test_lab_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
@@ -246,28 +248,29 @@ namespace liquefy::lab {
 namespace {
 
 TEST(LabCase, NonConvergenceNamesStageStepAndState) {
-  LabCase c = parse(kElastic + R"(
-[solver]
-max_iterations = 2
+  const LabCase c = parse(R"(
+[material]
+preset = "ottawa-f65"
+[initial]
+p0_kpa = 100
+void_ratio = 0.58
 [[stage]]
-type = "triaxial"
-drainage = "drained"
-target_axial_strain = 1e-3
-[[stage]]
-type = "triaxial"
-drainage = "drained"
-direction = "extension"
-target_axial_strain = 1e-3
+type = "general"
+steps = 20
+stress_kpa = { xx = -10, yy = -10, zz = -10 }
+strain = { xy = 0, yz = 0, xz = 0 }
 )");
-  // Two material updates are too few for a stress-controlled step from a cold start.
+  // Isotropic unloading by 10 kPa per step asks for tension after step 10: no strain
+  // increment gives it, and the run must stop and say where instead of drifting.
   try {
     (void)run_test(c.test, {});
     FAIL() << "accepted";
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::numerical);
     const std::string what = e.what();
-    EXPECT_NE(what.find("stage.0 (triaxial): step 1 not solved"), std::string::npos) << what;
-    EXPECT_NE(what.find("p' = 68 kPa"), std::string::npos) << what;  // (51 + 51 + 102) / 3
+    EXPECT_NE(what.find("stage.0 (general): step "), std::string::npos) << what;
+    EXPECT_NE(what.find("not solved"), std::string::npos) << what;
+    EXPECT_NE(what.find("state at the start of the step"), std::string::npos) << what;
   }
 }
 
