@@ -60,6 +60,7 @@ Model::Model(Grid grid) : grid_(std::move(grid)) {
   node_active_.assign(nn, 0);
   unbalanced_.assign(nn, 0.0);
   reaction_.assign(nn, {0.0, 0.0});
+  dashpot_.assign(nn, {0.0, 0.0});
   zone_force_.resize(nz);
   zone_fluid_.resize(nz);
   pressure_force_.resize(nz);
@@ -152,6 +153,41 @@ void Model::prescribe_velocity(const std::string& group, Axis axis, std::shared_
 
 void Model::clear_prescribed_velocity(const std::string& group, Axis axis) {
   for (int n : nodes_of(group)) bc_[n][static_cast<int>(axis)].history.reset();
+}
+
+void Model::set_compliant_base(const std::string& group, double density, double vs, double vp,
+                               std::shared_ptr<const TimeSeries> input_velocity) {
+  if (!(density > 0) || !(vs > 0) || !(vp > vs)) {
+    throw input_error("compliant base needs density > 0 and 0 < V_s < V_p",
+                      {.key = "compliant_base", .value = fmt::format("rho={} vs={} vp={}", density, vs, vp)});
+  }
+  std::vector<char> in(grid_.nodes.size(), 0);
+  for (int n : nodes_of(group)) {
+    in[n] = 1;
+    for (int d = 0; d < 2; ++d) {
+      if (bc_[n][d].fixed && d == 0) {
+        throw input_error(fmt::format("node {} of compliant base '{}' is fixed in x", n, group),
+                          {.key = "compliant_base", .value = group});
+      }
+    }
+  }
+  std::map<std::pair<int, int>, int> edge_count;
+  for (const auto& c : grid_.zones) {
+    for (int k = 0; k < 4; ++k) ++edge_count[std::minmax(c[k], c[(k + 1) % 4])];
+  }
+  dashpot_.assign(grid_.nodes.size(), {0.0, 0.0});
+  for (const auto& c : grid_.zones) {
+    for (int k = 0; k < 4; ++k) {
+      const int a = c[k], b = c[(k + 1) % 4];
+      if (!in[a] || !in[b] || edge_count[std::minmax(a, b)] != 1) continue;
+      const double half = 0.5 * std::hypot(grid_.nodes[b].x - grid_.nodes[a].x, grid_.nodes[b].z - grid_.nodes[a].z);
+      for (int n : {a, b}) {
+        dashpot_[n][0] += density * vs * half;
+        dashpot_[n][1] += density * vp * half;
+      }
+    }
+  }
+  base_input_ = std::move(input_velocity);
 }
 
 void Model::set_normal_pressure(const std::string& group, const std::function<double(Point2)>& pressure) {
@@ -498,6 +534,11 @@ void Model::node_pass(double dt, bool dynamic, double local_damping) {
         f[d] = 0.0;
       } else {
         double fd = f[d];
+        if (dynamic && dashpot_[n][d] > 0) {
+          // Explicit dashpot on the half-step velocity; the input enters in x only.
+          const double input = d == 0 && base_input_ ? 2.0 * base_input_->at(time_) : 0.0;
+          fd += dashpot_[n][d] * (input - v_old);
+        }
         if (local_damping > 0 && v_old != 0.0) fd -= local_damping * std::abs(fd) * (v_old > 0 ? 1.0 : -1.0);
         if (dynamic && rayleigh_alpha_ > 0) {
           const double h = 0.5 * rayleigh_alpha_ * dt;

@@ -104,6 +104,12 @@ class Model {
   void prescribe_velocity(const std::string& node_group, Axis axis, std::shared_ptr<const TimeSeries> history,
                           double scale = 1.0);
   void clear_prescribed_velocity(const std::string& node_group, Axis axis);
+  /// Compliant (absorbing) base: Lysmer & Kuhlemeyer (1969) dashpots with the input entering
+  /// as an upgoing shear wave (Joyner & Chen 1975). Each node of the group gets the boundary
+  /// force L_n [ρ V_s (2 v_in(t) − v_x), −ρ V_p v_z], L_n its share of the group's boundary
+  /// edges; `input_velocity` is the upgoing (outcrop/2) velocity. Dynamic stages only.
+  void set_compliant_base(const std::string& node_group, double density, double shear_wave_speed,
+                          double p_wave_speed, std::shared_ptr<const TimeSeries> input_velocity);
 
   /// Normal pressure on boundary edges whose both nodes are in the group (compression on the
   /// surface positive), varying with position.
@@ -221,6 +227,8 @@ class Model {
   std::vector<char> node_active_;
   std::vector<double> unbalanced_;
   std::vector<std::array<double, 2>> reaction_;
+  std::vector<std::array<double, 2>> dashpot_;  ///< compliant-base coefficients ρV L per node
+  std::shared_ptr<const TimeSeries> base_input_;
 
   // Zone scratch written by the zone pass and gathered by the node pass.
   std::vector<std::array<std::array<double, 2>, 4>> zone_force_;

@@ -265,6 +265,11 @@ struct StageConfig {
   std::vector<std::pair<std::string, Axis>> frees;
   std::vector<VelocityBc> velocities;
   std::vector<std::pair<std::string, double>> permeabilities;
+  struct CompliantBase {
+    std::string group, motion;
+    double density, vs, vp;
+  };
+  std::optional<CompliantBase> compliant_base;
   std::optional<std::string> pressure_kind;
   std::string pressure_group = "surface";
   double pressure_value = 0.0;
@@ -319,6 +324,17 @@ StageConfig read_stage(TableReader st, const std::map<std::string, MaterialEntry
     }
     t.finish();
     sc.permeabilities.emplace_back(group, k);
+  }
+  if (auto t = st.optional_table("compliant_base")) {
+    StageConfig::CompliantBase b;
+    b.group = t->string("group", "base");
+    b.motion = t->string("motion");
+    b.density = t->real("density", Range::positive());
+    b.vs = t->real("vs_m_s", Range::positive());
+    b.vp = t->real("vp_m_s", Range::positive());
+    if (!motions.contains(b.motion)) throw input_error(fmt::format("no [[motion]] named '{}'", b.motion), t->context("motion"));
+    t->finish();
+    sc.compliant_base = b;
   }
   if (auto t = st.optional_table("pressure")) {
     sc.pressure_group = t->string("group", "surface");
@@ -494,6 +510,14 @@ SlopeRunResult run_slope_case(TableReader& root, const std::filesystem::path& ou
         applied.finalize();
       }
       for (const auto& [group, k] : sc.permeabilities) model.set_permeability(group, k);
+      if (sc.compliant_base) {
+        const auto& b = *sc.compliant_base;
+        // The record is the outcrop motion; the upgoing wave is half of it.
+        auto upgoing = std::make_shared<TimeSeries>(*motions.at(b.motion).velocity);
+        for (double& time : upgoing->time) time += model.time();
+        for (double& v : upgoing->value) v *= 0.5;
+        model.set_compliant_base(b.group, b.density, b.vs, b.vp, upgoing);
+      }
       if (sc.pressure_kind) {
         model.clear_normal_pressure();
         const double value = sc.pressure_value;

@@ -107,6 +107,35 @@ TEST(Verification, ShearWaveArrivalAndFreeSurfaceDoubling) {
   EXPECT_NEAR(peak, 2 * v0, 0.03 * 2 * v0);
 }
 
+TEST(Verification, ShearWaveThroughCompliantBaseLeavesTheColumn) {
+  // Same column with a Lysmer base: the upgoing pulse doubles at the surface, travels back
+  // down and leaves through the base, so no second arrival reaches the surface (a rigid base
+  // would send back −2 v0 at 3H/Vs + T/2).
+  const double h = 0.25, height = 10.0, vs = 100.0, rho = 2000.0, v0 = 0.1, pulse = 0.05;
+  Model model(column(40, h));
+  const double g_mod = rho * vs * vs;
+  model.set_material("all", LinearElasticParams::from_moduli(2.0 * g_mod, g_mod), 0.6);
+  model.set_density("all", rho);
+  model.set_gravity(0.0);
+  for (const char* group : {"base", "left", "right"}) model.fix(group, Axis::z);
+  auto upgoing = std::make_shared<TimeSeries>();
+  for (int i = 0; i <= 2000; ++i) {
+    const double t = i * pulse / 1000;
+    upgoing->time.push_back(t);
+    upgoing->value.push_back(t < pulse ? v0 * std::pow(std::sin(std::numbers::pi * t / pulse), 2) : 0.0);
+  }
+  model.set_compliant_base("base", rho, vs, vs * std::sqrt(10.0 / 3.0), upgoing);  // K = 2G
+  const int top = top_left(model);
+  double first = 0, later = 0;
+  model.run_dynamic(0.45, {}, [&] {
+    const double v = model.velocity(top)[0], t = model.time();
+    if (t < 2 * height / vs) first = std::max(first, v);
+    if (t > 2.5 * height / vs) later = std::max(later, std::abs(v));
+  });
+  EXPECT_NEAR(first, 2 * v0, 0.03 * 2 * v0);
+  EXPECT_LT(later, 0.05 * v0);
+}
+
 TEST(Verification, ColumnNaturalFrequency) {
   // First mode of a fixed-base elastic column: f₁ = Vs / 4H. Start from a velocity field in
   // the mode shape sin(πz/2H) and time the zero crossings of the surface velocity.
