@@ -32,39 +32,49 @@ Packing dense_packing(const std::filesystem::path& dir) {
     Simulation sim(soft, {.dt = 1e-7, .skin = 2e-4, .threads = 0});
     Rng rng(2026);
     LatticeSpec spec;  // the source's 17^3 lattice, R in [0.4, 1.2] mm
+    spec.max_speed = 0.0;  // at 1/1000 of the stress, the gas's kinetic pressure would pass for load
     generate_lattice(sim, spec, rng);
     const double t_c = shortest_contact_duration(soft, sim.particles);
     sim.set_dt(t_c / 50.0);
     ProtocolConfig config;
     config.sigma_w = 100.0;  // x1000 softer grains at 1/1000 of 100 kPa
     config.mu_compress = 0.2;
-    config.servo_max_speed = 2.0;
-    config.stress_tolerance = 0.02;
-    Protocol protocol(config);
-    protocol.set_contact_duration(t_c);
     sim.initialize();
     // Affine compression of positions and walls (strain per step proportional to the
     // remaining stress error) instead of walls pushing a gas: every grain moves with the
     // strain field, so the packing jams in ~10^4 steps rather than ~10^6 of wall travel.
-    for (int s = 0; s < 60000; ++s) {
-      const double p = (sim.wall_stress(0) + sim.wall_stress(1) + sim.wall_stress(2)) / 3.0;
-      if (p >= 0.98 * config.sigma_w) break;
-      const double shrink = 1.0 - 2e-5 * std::max(0.0, 1.0 - p / config.sigma_w);
+    auto solid_fraction = [&] {
+      double v = 0;
+      for (double r : sim.particles.radius) v += 4.0 / 3.0 * M_PI * r * r * r;
+      return v / sim.box_volume();
+    };
+    // A floor on the rate keeps the approach from stalling as p nears the target; the
+    // walls stay fixed (the benchmark steps the packing between fixed walls).
+    // Load measured on the grain skeleton only (sum f_n |d| / 3V over particle contacts):
+    // wall stresses of a compressed gas mostly measure impacts, not load.
+    auto skeleton_pressure = [&] {
+      const auto& Q = sim.pairs();
+      double sum = 0.0;
+      for (std::size_t k = 0; k < Q.size(); ++k)
+        if (Q.state[k] & Simulation::touching_bit)
+          sum += Q.normal_force[k] * norm(sim.particles.position[Q.i[k]] - sim.particles.position[Q.j[k]]);
+      return sum / (3.0 * sim.box_volume());
+    };
+    double p = 0.0;
+    for (int s = 0; s < 100000 && p < config.sigma_w; ++s) {
+      if (s % 20 == 0) p = skeleton_pressure();
+      const double shrink = 1.0 - 4e-5 * std::max(0.02, 1.0 - p / config.sigma_w);
       for (V3& x : sim.particles.position) x *= shrink;
       for (Wall& w : sim.walls) w.position *= shrink;
       sim.step();
       if (s % 5000 == 0)
-        std::fprintf(stderr, "  step %d: mean wall stress %.4g Pa, box %.4g mm\n", s, p, sim.box_length(0) * 1e3);
+        std::fprintf(stderr, "  step %d: skeleton pressure %.4g Pa, box %.4g mm, solid fraction %.4f\n", s, p,
+                     sim.box_length(0) * 1e3, solid_fraction());
     }
-    protocol.begin(sim);
-    for (int s = 0; s < 10000; ++s) protocol.advance(sim);  // servo settles the stress
+    for (int s = 0; s < 2000; ++s) sim.step();  // let the last increments relax
     std::fprintf(stderr, "  prepared: wall stresses %.4g %.4g %.4g Pa (target 100), solid fraction %.4f, %zu contacts\n",
                  sim.wall_stress(0, 1), sim.wall_stress(1, 1), sim.wall_stress(2, 1),
-                 [&] {
-                   double v = 0;
-                   for (double r : sim.particles.radius) v += 4.0 / 3.0 * M_PI * r * r * r;
-                   return v / sim.box_volume();
-                 }(),
+                 solid_fraction(),
                  sim.contact_count());
     for (auto& v : sim.particles.velocity) v = {};
     for (auto& w : sim.particles.angular_velocity) w = {};
