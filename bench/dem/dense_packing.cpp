@@ -61,9 +61,9 @@ Packing dense_packing(const std::filesystem::path& dir) {
       return sum / (3.0 * sim.box_volume());
     };
     double p = 0.0;
-    for (int s = 0; s < 100000 && p < config.sigma_w; ++s) {
+    for (int s = 0; s < 150000 && p < config.sigma_w; ++s) {
       if (s % 20 == 0) p = skeleton_pressure();
-      const double shrink = 1.0 - 4e-5 * std::max(0.02, 1.0 - p / config.sigma_w);
+      const double shrink = 1.0 - 1.2e-5 * std::max(0.05, 1.0 - p / config.sigma_w);
       for (V3& x : sim.particles.position) x *= shrink;
       for (Wall& w : sim.walls) w.position *= shrink;
       sim.step();
