@@ -15,6 +15,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
+// The replacement pair is malloc/free; GCC cannot see that through inlined `new T` and
+// warns of a mismatch, wrongly.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 void* operator new(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
