@@ -48,6 +48,10 @@ struct ProcessResult {
 ProcessResult run_process(const std::vector<std::string>& argv,
                           const std::vector<std::string>& extra_env = {});
 
+/// POSIX extended regular expression search (std::regex trips GCC 12's
+/// -Wmaybe-uninitialized under the sanitizers).
+bool contains_regex(const std::string& text, const std::string& pattern);
+
 /// The liquefy executable of this build tree.
 std::filesystem::path liquefy_executable();
 std::filesystem::path source_dir();

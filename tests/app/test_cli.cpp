@@ -2,7 +2,6 @@
 // executable's --version / usage errors.
 #include <gtest/gtest.h>
 
-#include <regex>
 #include <sstream>
 
 #include "support.hpp"
@@ -78,9 +77,9 @@ TEST_F(Verify, OneLinePerCaseAndTheTotals) {
   EXPECT_EQ(r.failed, 1);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_EQ(last_line(), "1 passed, 1 failed");
-  EXPECT_TRUE(std::regex_search(out, std::regex(R"(FAIL  \S*bad\.toml  \[series\]  [0-9.]+ s  checks 0 passed, 1 failed  \(exit 3)")))
+  EXPECT_TRUE(contains_regex(out, R"(FAIL  [^ ]*bad\.toml  \[series\]  [0-9.]+ s  checks 0 passed, 1 failed  \(exit 3)"))
       << out;
-  EXPECT_TRUE(std::regex_search(out, std::regex(R"(PASS  \S*good\.toml  \[series\]  [0-9.]+ s  checks 1 passed, 0 failed)")))
+  EXPECT_TRUE(contains_regex(out, R"(PASS  [^ ]*good\.toml  \[series\]  [0-9.]+ s  checks 1 passed, 0 failed)"))
       << out;
   EXPECT_NE(err.find("check failed: p high"), std::string::npos) << err;
   EXPECT_EQ(read_json(dir / "runs" / "series-good" / "run.json")["status"], "ok");
@@ -120,7 +119,7 @@ TEST_F(Verify, UnrunnableCasesFailWithTheirMessage) {
 TEST(Executable, VersionNamesVersionAndGitHash) {
   const ProcessResult r = run_process({liquefy_executable().string(), "--version"});
   EXPECT_EQ(r.exit_code, 0);
-  EXPECT_TRUE(std::regex_search(r.out, std::regex(R"(liquefy \d+\.\d+\.\d+ \(git \w+\))"))) << r.out;
+  EXPECT_TRUE(contains_regex(r.out, R"(^liquefy [0-9]+\.[0-9]+\.[0-9]+ \(git [0-9a-z]+\))")) << r.out;
 }
 
 TEST(Executable, UsageErrorsExitTwo) {

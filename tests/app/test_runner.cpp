@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <regex>
 #include <sstream>
 
 #include "core/cancel.hpp"
@@ -258,7 +257,7 @@ TEST(RunnerPaths, DefaultOutputFolderIsRunsCaseTimestamp) {
                     std::chrono::minutes{6} + std::chrono::seconds{7};
   EXPECT_EQ(timestamp_for_path(when), "20260304-050607");
   const fs::path p = default_out_dir("triaxial", std::chrono::system_clock::now());
-  EXPECT_TRUE(std::regex_match(p.string(), std::regex(R"(runs/triaxial-\d{8}-\d{6}(-\d+)?)")))
+  EXPECT_TRUE(contains_regex(p.string(), "^runs/triaxial-[0-9]{8}-[0-9]{6}(-[0-9]+)?$"))
       << p;
 }
 
