@@ -1,1 +1,1 @@
-liquefy_test(NAME dem SOURCES test_contact_law.cpp test_protocol.cpp DEPS liquefy::dem)
+liquefy_test(NAME dem SOURCES test_contact_law.cpp test_protocol.cpp test_vtk_output.cpp DEPS liquefy::dem)
