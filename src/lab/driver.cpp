@@ -145,6 +145,20 @@ class TestRunner {
     return second;
   }
 
+  /// Accepts a solved step, writes its results row and feeds the cycle metrics; returns the
+  /// metric sample of the new state. Counters are read before `accept` consumes the solution.
+  MetricSample record_step(StepSolution&& solution, const Stage& stage, const Voigt6& start_strain,
+                           const Voigt6& start_stress, CycleMetrics& metrics, bool reversal) {
+    const int substeps = solution.info.substeps;
+    const int iterations = solution.iterations;
+    const bool unreliable = solution.info.status == material::Status::unreliable;
+    accept(std::move(solution));
+    const MetricSample s = sample(stage, start_strain, start_stress);
+    emit(substeps, metrics.cycles(), iterations, reversal, unreliable);
+    metrics.add(s);
+    return s;
+  }
+
   void accept(StepSolution&& solution) {
     state_ = std::move(solution.state);
     strain_ += solution.strain_increment;
@@ -278,17 +292,12 @@ class TestRunner {
       } else if (fraction < 1.0 - 1e-12) {
         solution = solve(stage, control.scaled(fraction), solution.strain_increment * fraction);
       }
-      const int substeps = solution.info.substeps;
-      const int iterations = solution.iterations;
-      const bool unreliable = solution.info.status == material::Status::unreliable;
       if (fraction > 0.0) {
         guess = solution.strain_increment / fraction;
-        accept(std::move(solution));
         ++stage_steps;
-        const MetricSample s = sample(stage, start_strain, start_stress);
-        strain_after = s.strain;
-        emit(substeps, metrics.cycles(), iterations, reversal, unreliable);
-        metrics.add(s);
+        strain_after =
+            record_step(std::move(solution), stage, start_strain, start_stress, metrics, reversal)
+                .strain;
       }
       if (reversal) {
         metrics.reversal();
@@ -358,13 +367,7 @@ class TestRunner {
                                  stress_component(kXZ, -stress(kXZ) / remaining)});
       StepSolution solution = solve(stage, control, guess);
       guess = solution.strain_increment;
-      const int substeps = solution.info.substeps;
-      const int iterations = solution.iterations;
-      const bool unreliable = solution.info.status == material::Status::unreliable;
-      accept(std::move(solution));
-      const MetricSample s = sample(stage, start_strain, start_stress);
-      emit(substeps, 0.0, iterations, false, unreliable);
-      metrics.add(s);
+      record_step(std::move(solution), stage, start_strain, start_stress, metrics, false);
       report_progress(static_cast<double>(i + 1) / static_cast<double>(steps));
     }
     return metrics.finish("target");
@@ -386,13 +389,7 @@ class TestRunner {
       const StepControl control = nominal.aiming_at(goals, current_stress());
       StepSolution solution = solve(stage, control, guess);
       guess = solution.strain_increment;
-      const int substeps = solution.info.substeps;
-      const int iterations = solution.iterations;
-      const bool unreliable = solution.info.status == material::Status::unreliable;
-      accept(std::move(solution));
-      const MetricSample s = sample(stage, start_strain, start_stress);
-      emit(substeps, 0.0, iterations, false, unreliable);
-      metrics.add(s);
+      record_step(std::move(solution), stage, start_strain, start_stress, metrics, false);
       if (stage.stop.ru && ru_ >= *stage.stop.ru) return metrics.finish("stop.ru");
       if (stage.stop.l && liquefaction_factor(state_) >= *stage.stop.l) {
         return metrics.finish("stop.l");
