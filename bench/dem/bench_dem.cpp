@@ -4,6 +4,7 @@
 //   bench_dem --benchmark_filter=Dense         the headline numbers
 //   bench_dem --benchmark_filter=Scaling       N = 4913, 39304, 132651 on 1 and 2 threads
 //   LIQUEFY_BENCH_1E6=1 bench_dem --benchmark_filter=Scaling   adds 10^6 spheres (100 steps, ~2 GB)
+//   LIQUEFY_PAIR_KERNEL=scalar|avx2|avx512 bench_dem ...      one contact kernel (default: widest)
 // The packing is cached in $LIQUEFY_BENCH_DIR (default build/<preset>/bench/dem/data).
 #include <benchmark/benchmark.h>
 
@@ -27,6 +28,11 @@ const bench::Packing& packing() {
 
 void step_loop(benchmark::State& state, const bench::Packing& p, int threads) {
   Simulation sim = bench::benchmark_simulation(p, threads);
+  if (const char* k = std::getenv("LIQUEFY_PAIR_KERNEL")) {
+    for (const PairKernel kernel : {PairKernel::scalar, PairKernel::avx2, PairKernel::avx512})
+      if (std::string(k) == pair_kernel_name(kernel)) sim.set_pair_kernel(kernel);
+  }
+  state.SetLabel(pair_kernel_name(sim.pair_kernel()));
   for (int s = 0; s < 20; ++s) sim.step();  // warm caches and the pair list
   const std::uint64_t rebuilds = sim.rebuilds;
   for (auto _ : state) sim.step();
@@ -41,6 +47,7 @@ void step_loop(benchmark::State& state, const bench::Packing& p, int threads) {
   for (const double r : sim.particles.radius) solid += 4.0 / 3.0 * M_PI * r * r * r;
   state.counters["solid_fraction"] = solid / sim.box_volume();
   state.counters["rebuilds"] = static_cast<double>(sim.rebuilds - rebuilds);
+  state.counters["listed_pairs"] = static_cast<double>(sim.pairs().size());
 }
 
 void BM_Dense4913(benchmark::State& state) {

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/error.hpp"
+
 namespace liquefy::dem {
 
 namespace {
@@ -238,40 +240,54 @@ void Simulation::compute_forces() {
   gather_forces(false);
 }
 
+void Simulation::set_pair_kernel(PairKernel kernel) {
+  if (!pair_kernel_supported(kernel))
+    throw input_error(std::string("this CPU cannot run the ") + pair_kernel_name(kernel) +
+                      " contact kernel");
+  pair_kernel_ = resolve_pair_kernel(kernel);
+}
+
 void Simulation::pair_forces() {
   const std::size_t m = pairs_.size();
   const double dt = options_.dt;
   const ContactLaw law = law_;
   const Particles& P = particles;
   Pairs& Q = pairs_;
-  const PairConstants* C = pair_constants_.data();
+  const PairKernel kernel = pair_kernel_;
+  const PairKernelData data{P.position.data(),      P.velocity.data(), P.angular_velocity.data(),
+                            P.radius.data(),        Q.i.data(),        Q.j.data(),
+                            pair_constants_.data(), Q.history.data(),  Q.force_i.data(),
+                            Q.torque_i.data(),      Q.torque_j.data(), Q.normal_force.data(),
+                            Q.state.data()};
+  touching_.resize(m);
+  std::uint32_t* touching = touching_.data();
   const int threads = threads_for(options_.threads, particles.size());
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (std::size_t p = 0; p < m; ++p) {
-    const std::uint32_t a = Q.i[p], b = Q.j[p];
-    // Most listed pairs are within the skin but not touching: test with positions and radii
-    // only, and touch the history and outputs only if the pair touched at the last step
-    // (a separated pair's history is zero already; the gather skips non-touching pairs, so
-    // their stale outputs are never read). Same test, bit for bit, as in contact_pair().
-    const V3 d = P.position[a] - P.position[b];
-    const double sum_r = P.radius[a] + P.radius[b];
-    if (dot(d, d) >= sum_r * sum_r) {
-      if (Q.state[p] != 0) {
+#pragma omp parallel num_threads(threads)
+  {
+    const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t begin = m * me / team, end = m * (me + 1) / team;
+    std::size_t count = 0;
+    for (std::size_t p = begin; p < end; ++p) {
+      const std::uint32_t a = Q.i[p], b = Q.j[p];
+      // Most listed pairs are within the skin but not touching: the same overlap test, bit
+      // for bit, as in contact_pair(). A pair that stopped touching has its history erased
+      // (separation); the gather skips non-touching pairs, so their stale outputs are never
+      // read. The index is written unconditionally and kept only when touching: touching
+      // and listed-only pairs alternate unpredictably, a branch would mispredict.
+      const V3 d = P.position[a] - P.position[b];
+      const double sum_r = P.radius[a] + P.radius[b];
+      const bool touches = dot(d, d) < sum_r * sum_r;
+      touching[begin + count] = static_cast<std::uint32_t>(p);
+      count += touches ? 1 : 0;
+      // Both conditions are unpredictable alone, their conjunction (a contact that just
+      // separated) is rare: evaluated without a branch on either.
+      if (static_cast<int>(Q.state[p] != 0) & static_cast<int>(!touches)) {
         Q.history[p] = ContactHistory{};
         Q.state[p] = 0;
       }
-      continue;
     }
-    const PairInput in{P.position[a],         P.position[b],         P.velocity[a], P.velocity[b],
-                       P.angular_velocity[a], P.angular_velocity[b], P.radius[a],   P.radius[b],
-                       P.inv_mass[a],         P.inv_mass[b]};
-    const PairOutput out = contact_pair(law, in, C[p], Q.history[p], dt);
-    Q.force_i[p] = out.force_i;
-    Q.torque_i[p] = out.torque_i;
-    Q.torque_j[p] = out.torque_j;
-    Q.normal_force[p] = out.normal_force;
-    Q.state[p] = static_cast<std::uint8_t>((out.touching ? touching_bit : 0) |
-                                           (out.sliding ? sliding_bit : 0));
+    touching_pair_forces(kernel, law, dt, data, touching + begin, count, m, P.size());
   }
 }
 

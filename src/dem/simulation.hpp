@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "dem/contact_law.hpp"
+#include "dem/pair_kernel.hpp"
 #include "dem/vec3.hpp"
 
 namespace liquefy::dem {
@@ -92,6 +93,10 @@ class Simulation {
   double skin() const { return options_.skin; }
   void set_skin(double skin) { options_.skin = skin; }
   void set_threads(int threads) { options_.threads = threads; }
+  /// Which contact kernel evaluates the touching pairs (default: the widest the CPU runs).
+  /// Every path gives bitwise the same results; an unsupported path is an input error.
+  void set_pair_kernel(PairKernel kernel);
+  PairKernel pair_kernel() const { return pair_kernel_; }
 
   double time = 0.0;
   std::uint64_t steps = 0;
@@ -106,7 +111,8 @@ class Simulation {
     std::vector<std::uint8_t> state;  ///< bit 0: touching, bit 1: sliding at the limit
     std::size_t size() const { return i.size(); }
   };
-  static constexpr std::uint8_t touching_bit = 1, sliding_bit = 2;
+  static constexpr std::uint8_t touching_bit = pair_state_touching,
+                                sliding_bit = pair_state_sliding;
   const Pairs& pairs() const { return pairs_; }
   /// Number of touching particle pairs at the last force evaluation.
   std::size_t contact_count() const;
@@ -144,6 +150,11 @@ class Simulation {
   // Per pair, in list order: the law's step-independent constants (pair_constants()), kept
   // in step with the list (rebuild_gather_index) and the law (set_contact).
   std::vector<PairConstants> pair_constants_;
+  PairKernel pair_kernel_ = resolve_pair_kernel(PairKernel::automatic);
+  // Per step, the indices of the touching pairs: each thread compacts its own range of the
+  // list into the same range here and evaluates it (vector lanes are not spent on the
+  // listed pairs that do not touch).
+  std::vector<std::uint32_t> touching_;
   void update_pair_constants();
   std::vector<std::array<double, 6>> chunk_wall_force_;
   std::vector<std::array<int, 6>> chunk_wall_contacts_;

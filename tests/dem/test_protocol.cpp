@@ -213,6 +213,26 @@ TEST(Protocol, ResultsDoNotDependOnTheThreadCount) {
   EXPECT_GT(one.sim->contact_count(), 0u);
 }
 
+// The engine with each vector contact kernel against the scalar one over shearing steps of
+// the prepared sample (contacts forming, sliding and separating): bitwise the same state.
+TEST(Protocol, SimdPairKernelsGiveTheScalarResultsBitForBit) {
+  TestRun scalar = copy(prepared());
+  scalar.sim->set_pair_kernel(PairKernel::scalar);
+  for (int s = 0; s < 1500; ++s) scalar.protocol.advance(*scalar.sim);
+  EXPECT_GT(scalar.sim->contact_count(), 0u);
+  int tested = 0;
+  for (const PairKernel kernel : {PairKernel::avx2, PairKernel::avx512}) {
+    if (!pair_kernel_supported(kernel)) continue;
+    SCOPED_TRACE(pair_kernel_name(kernel));
+    TestRun vector = copy(prepared());
+    vector.sim->set_pair_kernel(kernel);
+    for (int s = 0; s < 1500; ++s) vector.protocol.advance(*vector.sim);
+    EXPECT_TRUE(same_state(*scalar.sim, *vector.sim));
+    ++tested;
+  }
+  if (tested == 0) GTEST_SKIP() << "this CPU has neither AVX2 nor AVX-512";
+}
+
 TEST(BadInput, OverlappingParticlesInAFileAreRejected) {
   const auto dir = temp_dir("overlap");
   std::ofstream(dir / "p.txt") << "# two spheres 1 mm apart with radius 0.6 mm\n0 0 0 6e-4\n1e-3 0 0 6e-4\n";

@@ -1,0 +1,97 @@
+#include "dem/pair_kernel.hpp"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <cstring>
+
+namespace liquefy::dem {
+
+// Only the functions defined between push and pop are compiled for AVX2 / AVX-512; inline
+// functions from the headers above keep the baseline target (no AVX code can leak into the
+// rest of the binary through a shared inline definition).
+#pragma GCC push_options
+#pragma GCC target("avx2")
+#define LIQUEFY_LANES 4
+#define LIQUEFY_LANES_NS lanes4
+#include "dem/pair_kernel_lanes.inc"
+#undef LIQUEFY_LANES
+#undef LIQUEFY_LANES_NS
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx512f")
+#define LIQUEFY_LANES 8
+#define LIQUEFY_LANES_NS lanes8
+#include "dem/pair_kernel_lanes.inc"
+#undef LIQUEFY_LANES
+#undef LIQUEFY_LANES_NS
+#pragma GCC pop_options
+
+bool pair_kernel_supported(PairKernel kernel) {
+  switch (kernel) {
+    case PairKernel::automatic:
+    case PairKernel::scalar:
+      return true;
+    case PairKernel::avx2:
+      return __builtin_cpu_supports("avx2");
+    case PairKernel::avx512:
+      return __builtin_cpu_supports("avx512f");
+  }
+  return false;
+}
+
+PairKernel resolve_pair_kernel(PairKernel kernel) {
+  if (kernel != PairKernel::automatic) return kernel;
+  if (pair_kernel_supported(PairKernel::avx512)) return PairKernel::avx512;
+  if (pair_kernel_supported(PairKernel::avx2)) return PairKernel::avx2;
+  return PairKernel::scalar;
+}
+
+const char* pair_kernel_name(PairKernel kernel) {
+  switch (kernel) {
+    case PairKernel::automatic:
+      return "automatic";
+    case PairKernel::scalar:
+      return "scalar";
+    case PairKernel::avx2:
+      return "avx2";
+    case PairKernel::avx512:
+      return "avx512";
+  }
+  return "?";
+}
+
+void touching_pair_forces(PairKernel kernel, const ContactLaw& law, double dt,
+                          const PairKernelData& D, const std::uint32_t* touching, std::size_t count,
+                          std::size_t pairs, std::size_t particles) {
+  // The vector loads index with 32-bit offsets (pair index x 9, particle id x 3).
+  constexpr std::size_t max_offset = 0x7fffffff;
+  if (pairs > max_offset / 9 || particles > max_offset / 3) kernel = PairKernel::scalar;
+  switch (kernel) {
+    case PairKernel::avx512:
+      lanes8::run(law, dt, D, touching, count);
+      return;
+    case PairKernel::avx2:
+      lanes4::run(law, dt, D, touching, count);
+      return;
+    case PairKernel::automatic:
+    case PairKernel::scalar:
+      break;
+  }
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::uint32_t p = touching[k], a = D.i[p], b = D.j[p];
+    const PairInput in{
+        D.position[a],         D.position[b], D.velocity[a], D.velocity[b], D.angular_velocity[a],
+        D.angular_velocity[b], D.radius[a],   D.radius[b],   0.0,           0.0};
+    const PairOutput out = contact_pair(law, in, D.constants[p], D.history[p], dt);
+    D.force_i[p] = out.force_i;
+    D.torque_i[p] = out.torque_i;
+    D.torque_j[p] = out.torque_j;
+    D.normal_force[p] = out.normal_force;
+    D.state[p] = static_cast<std::uint8_t>((out.touching ? pair_state_touching : 0) |
+                                           (out.sliding ? pair_state_sliding : 0));
+  }
+}
+
+}  // namespace liquefy::dem

@@ -1,0 +1,204 @@
+// The vector contact kernel, included by pair_kernel.cpp once per instruction set with
+// LIQUEFY_LANES (doubles per register) and LIQUEFY_LANES_NS defined and the matching
+// `#pragma GCC target` active. Every expression mirrors contact_pair() / spring_force() /
+// rotate_into_tangent_plane() term by term and in the same association (a b + c as
+// (a b) + c, -k xi as (-k) xi, ...): that, not just the formulas, is what makes each lane
+// bitwise equal to the scalar kernel. Branches become selects; both sides are computed and
+// the side not taken is discarded, so a division by zero there is harmless (no traps).
+namespace LIQUEFY_LANES_NS {
+
+constexpr int W = LIQUEFY_LANES;
+typedef double vd __attribute__((vector_size(8 * W)));
+typedef long long vm __attribute__((vector_size(8 * W)));
+
+inline vd vsqrt(vd x) {
+#if LIQUEFY_LANES == 4
+  return _mm256_sqrt_pd(x);
+#else
+  // The masked form with all lanes set: GCC 12 warns that _mm512_sqrt_pd's undefined
+  // pass-through operand is used uninitialized.
+  return _mm512_mask_sqrt_pd(x, 0xff, x);
+#endif
+}
+// Whether every lane of a comparison result is set.
+inline bool all(vm m) {
+#if LIQUEFY_LANES == 4
+  return _mm256_movemask_pd((__m256d)m) == 0xf;
+#else
+  return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) == 0xff;
+#endif
+}
+inline vd vabs(vd x) { return (vd)((vm)x & (vm{} + 0x7fffffffffffffffLL)); }
+inline vd sel(vm m, vd a, vd b) { return m ? a : b; }
+
+struct V {
+  vd x, y, z;
+};
+inline V operator+(const V& a, const V& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V operator-(const V& a, const V& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V operator*(vd s, const V& a) { return {s * a.x, s * a.y, s * a.z}; }
+inline V operator*(double s, const V& a) { return {s * a.x, s * a.y, s * a.z}; }
+inline vd dot(const V& a, const V& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline V cross(const V& a, const V& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline V sel(vm m, const V& a, const V& b) { return {sel(m, a.x, b.x), sel(m, a.y, b.y), sel(m, a.z, b.z)}; }
+
+typedef int vi __attribute__((vector_size(4 * W)));
+
+// Lane l reads base[index[l] + offset] (index already scaled by the record's stride in
+// doubles): particles by id, pairs by list index. Hardware gathers: building each register
+// from W scalar loads and inserts cost more than the arithmetic.
+inline vd load(const double* base, vi index, int offset) {
+#if LIQUEFY_LANES == 4
+  // The masked forms with every lane enabled: GCC 12 warns that the plain intrinsics'
+  // undefined pass-through operand is used uninitialized.
+  return _mm256_mask_i32gather_pd(vd{}, base + offset, (__m128i)index, (__m256d)(vm{} - 1), 8);
+#else
+  return _mm512_mask_i32gather_pd(vd{}, 0xff, (__m256i)index, base + offset, 8);
+#endif
+}
+inline V load3(const double* base, vi index, int offset) {
+  return {load(base, index, offset), load(base, index, offset + 1), load(base, index, offset + 2)};
+}
+inline vi load_index(const std::uint32_t* index, int stride) {
+  vi r;
+  std::memcpy(&r, index, sizeof r);
+  return r * stride;
+}
+template <std::size_t stride>
+inline void store(double* base, const std::uint32_t* index, std::size_t offset, vd v) {
+  for (int l = 0; l < W; ++l) base[index[l] * stride + offset] = v[l];
+}
+template <std::size_t stride>
+inline void store3(double* base, const std::uint32_t* index, std::size_t offset, const V& v) {
+  store<stride>(base, index, offset, v.x);
+  store<stride>(base, index, offset + 1, v.y);
+  store<stride>(base, index, offset + 2, v.z);
+}
+
+// rotate_into_tangent_plane()
+inline void rotate_into_tangent_plane(V& xi, const V& n) {
+  const vd before2 = dot(xi, xi);
+  V t = xi - dot(n, xi) * n;
+  const vd after2 = dot(t, t);
+  const vd factor = sel(after2 > 1e-30 * before2, vsqrt(before2 / after2), vd{});
+  t = factor * t;
+  xi = sel(before2 == 0.0, xi, t);
+}
+
+// spring_force(); `slipping` gets all bits set where the slot slips or sits at the limit.
+inline V spring_force(const SpringLaw& law, V& xi, const V& v, vd damping, vd limit, double dt,
+                      vm& slipping) {
+  const V trial = (-law.k) * xi - damping * v;
+  const vd trial2 = dot(trial, trial);
+  const vd limit2 = limit * limit;
+  const vm stick = trial2 <= limit2;
+  const vm at_limit = (trial2 >= limit2 * (1.0 - 1e-9)) & (limit > 0.0);
+  slipping = stick ? at_limit : vm{} - 1;
+  const V xi_stick = xi + dt * v;
+  // Most batches stick in every lane (a static packing: 86 % of them): the slip branch's
+  // square root and division only when a lane needs them.
+  if (all(stick)) {
+    xi = xi_stick;
+    return trial;
+  }
+  const V f_slip = (limit / vsqrt(trial2)) * trial;
+  const V xi_slip = (-1.0 / law.k) * (f_slip + damping * v);
+  xi = sel(stick, xi_stick, xi_slip);
+  return sel(stick, trial, f_slip);
+}
+
+// contact_pair() for W overlapping pairs p[0..W).
+inline void batch(const ContactLaw& law, double dt, const PairKernelData& D, const std::uint32_t* p) {
+  std::uint32_t ids[2][W];
+  for (int l = 0; l < W; ++l) {
+    ids[0][l] = D.i[p[l]];
+    ids[1][l] = D.j[p[l]];
+  }
+  const vi a = load_index(ids[0], 3), b = load_index(ids[1], 3);
+  const vi a1 = load_index(ids[0], 1), b1 = load_index(ids[1], 1);
+  const vi p2 = load_index(p, 2), p9 = load_index(p, 9);
+  const double* pos = &D.position[0].x;
+  const double* vel = &D.velocity[0].x;
+  const double* ang = &D.angular_velocity[0].x;
+  const V xi = load3(pos, a, 0), xj = load3(pos, b, 0);
+  const vd ri = load(D.radius, a1, 0), rj = load(D.radius, b1, 0);
+  const double* pc = &D.constants[0].a_red;
+  const vd a_red = load(pc, p2, 0), c_n = load(pc, p2, 1);
+  double* hist = &D.history[0].sliding.x;
+  V hs = load3(hist, p9, 0), hr = load3(hist, p9, 3), ho = load3(hist, p9, 6);
+
+  const V d = xi - xj;
+  const vd sum_r = ri + rj;
+  const vd dist2 = dot(d, d);
+  const vd dist = vsqrt(dist2);
+  const V n = (1.0 / dist) * d;
+  const vd h = sum_r - dist;
+  const vd ai = ri - 0.5 * h;
+  const vd aj = rj - 0.5 * h;
+
+  const V wi = load3(ang, a, 0), wj = load3(ang, b, 0);
+  const V v_ij = load3(vel, a, 0) - load3(vel, b, 0) + cross(n, ai * wi + aj * wj);
+  const vd v_n = dot(v_ij, n);
+  vd f_n = law.normal.k * h - c_n * v_n;
+  if (law.normal.repulsive_only) f_n = sel(f_n < 0.0, vd{}, f_n);
+  const vd f_abs = vabs(f_n);
+
+  const V v_s = v_ij - v_n * n;
+  rotate_into_tangent_plane(hs, n);
+  vm slip;
+  const V f_s = spring_force(law.sliding, hs, v_s, law.sliding.gamma_ratio * c_n,
+                             law.sliding.mu * f_abs, dt, slip);
+  const V force = f_n * n + f_s;
+  const V lever = cross(n, f_s);
+  V t_i = (-ai) * lever;
+  V t_j = (-aj) * lever;
+
+  const V dw = wi - wj;
+  if (law.rolling.enabled) {
+    const vd a_eff = ai * aj / (ai + aj);
+    const V v_r = (-a_eff) * cross(n, dw);
+    rotate_into_tangent_plane(hr, n);
+    vm r_slip;
+    const V f_r = spring_force(law.rolling, hr, v_r, law.rolling.gamma_ratio * c_n,
+                               law.rolling.mu * f_abs, dt, r_slip);
+    const V t_r = a_eff * cross(n, f_r);
+    t_i = t_i + t_r;
+    t_j = t_j - t_r;
+  }
+  if (law.torsion.enabled) {
+    const V v_o = (a_red * dot(n, dw)) * n;
+    ho = dot(n, ho) * n;
+    vm o_slip;
+    const V f_o = spring_force(law.torsion, ho, v_o, law.torsion.gamma_ratio * c_n,
+                               law.torsion.mu * f_abs, dt, o_slip);
+    t_i = t_i + a_red * f_o;
+    t_j = t_j - a_red * f_o;
+  }
+
+  store3<9>(hist, p, 0, hs);
+  store3<9>(hist, p, 3, hr);
+  store3<9>(hist, p, 6, ho);
+  store3<3>(&D.force_i[0].x, p, 0, force);
+  store3<3>(&D.torque_i[0].x, p, 0, t_i);
+  store3<3>(&D.torque_j[0].x, p, 0, t_j);
+  store<1>(D.normal_force, p, 0, f_abs);
+  for (int l = 0; l < W; ++l)
+    D.state[p[l]] = static_cast<std::uint8_t>(pair_state_touching | (slip[l] != 0 ? pair_state_sliding : 0));
+}
+
+// Full batches, then the tail padded with the last pair (it computes and stores the same
+// values twice: all loads of a batch come before its stores).
+void run(const ContactLaw& law, double dt, const PairKernelData& D, const std::uint32_t* touching,
+         std::size_t count) {
+  std::size_t k = 0;
+  for (; k + W <= count; k += W) batch(law, dt, D, touching + k);
+  if (k < count) {
+    std::uint32_t tail[W];
+    for (int l = 0; l < W; ++l) tail[l] = touching[std::min(k + l, count - 1)];
+    batch(law, dt, D, tail);
+  }
+}
+
+}  // namespace LIQUEFY_LANES_NS
