@@ -7,3 +7,9 @@ liquefy_apply_flags(bench_material)
 add_executable(substep_study substep_study.cpp)
 target_link_libraries(substep_study PRIVATE liquefy::material)
 liquefy_apply_flags(substep_study)
+
+# Local error of a cutting-plane sub-increment against the stiffness of the back-stress update
+# (docs/material.md, "Stiff back-stress update").
+add_executable(stiffness_probe stiffness_probe.cpp)
+target_link_libraries(stiffness_probe PRIVATE liquefy::material)
+liquefy_apply_flags(stiffness_probe)

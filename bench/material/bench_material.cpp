@@ -230,4 +230,29 @@ LIQUEFY_ERROR_CONTROLLED(CyclicTriaxial_ToyouraSf,
                          cyclic_triaxial("toyoura", true, 293e3, 0.808, 114.2e3, 1e-5, 400000));
 LIQUEFY_ERROR_CONTROLLED(CyclicDSS_OttawaReference,
                          cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
+
+// The same histories with the midpoint kernel at ε_s = 3e-3 (docs/material.md, "Midpoint
+// kernel"): the loosest ε_s at which it is at least as accurate as the default on all four
+// cyclic workloads of substep_study.
+const IntegrationOptions kMidpoint{.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint};
+
+#define LIQUEFY_MIDPOINT(name, ...)               \
+  void name##_Midpoint(benchmark::State& bench) { \
+    static const Workload workload = __VA_ARGS__; \
+    replay(bench, workload, kMidpoint);           \
+  }                                               \
+  BENCHMARK(name##_Midpoint)->Unit(benchmark::kMillisecond)
+
+LIQUEFY_MIDPOINT(DrainedTriaxial_ToyouraDM04,
+                 drained_triaxial("toyoura-dm04", 100e3, 0.833, 1e-5, 0.25));
+LIQUEFY_MIDPOINT(UndrainedTriaxial_ToyouraDM04,
+                 undrained_triaxial("toyoura-dm04", false, 100e3, 0.833, 1e-5, 0.25));
+LIQUEFY_MIDPOINT(UndrainedTriaxial_ToyouraSf,
+                 undrained_triaxial("toyoura", true, 100e3, 0.833, 1e-5, 0.25));
+LIQUEFY_MIDPOINT(CyclicTriaxial_ToyouraDM04,
+                 cyclic_triaxial("toyoura-dm04", false, 293e3, 0.808, 114.2e3, 1e-5, 400000));
+LIQUEFY_MIDPOINT(CyclicTriaxial_ToyouraSf,
+                 cyclic_triaxial("toyoura", true, 293e3, 0.808, 114.2e3, 1e-5, 400000));
+LIQUEFY_MIDPOINT(CyclicDSS_OttawaReference, cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
+LIQUEFY_MIDPOINT(CyclicDSS_OttawaSf, cyclic_dss("ottawa-f65", true, 0.174, 40, 1e-5));
 }  // namespace

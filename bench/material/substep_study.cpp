@@ -158,6 +158,14 @@ IntegrationOptions controlled(double tolerance) {
   return options;
 }
 
+IntegrationOptions midpoint(double substep_tolerance, double floor_ratio = 0.03) {
+  IntegrationOptions options;
+  options.kernel = PlasticKernel::midpoint;
+  options.substep_tolerance = substep_tolerance;
+  options.substep_floor_ratio = floor_ratio;
+  return options;
+}
+
 struct Variant {
   std::string label;
   IntegrationOptions options;
@@ -228,6 +236,16 @@ int main(int argc, char** argv) {
       {"error-controlled tol 1e-6", controlled(1e-6)},
       {"error-controlled tol 3e-7", controlled(3e-7)},
       {"error-controlled tol 1e-7 (option default)", controlled(1e-7)},
+      // Midpoint kernel (floor 0.03 p_at as the default); its ε_s 1e-4 row checks that both
+      // kernels converge to the same limit.
+      {"midpoint ε_s 1e-4", midpoint(1e-4)},
+      {"midpoint ε_s 1e-3", midpoint(1e-3)},
+      {"midpoint ε_s 3e-3", midpoint(3e-3)},
+      // Same absolute tolerance below the floor as the default (ε_s p_floor = 3 Pa).
+      {"midpoint ε_s 3e-3, floor 0.01 p_at", midpoint(3e-3, 0.01)},
+      {"midpoint ε_s 1e-2", midpoint(1e-2)},
+      {"midpoint ε_s 2e-2", midpoint(2e-2)},
+      {"midpoint ε_s 5e-2", midpoint(5e-2)},
   };
   if (accurate_reference) {
     std::swap(variants[0], variants[1]);

@@ -13,6 +13,9 @@
 //   void begin_plastic(const Params&, const State& start, State& trial);  // reversal rules
 //   double yield(const Params&, const State&);    // f, same units as stress
 //   bool plastic_correction(const Params&, State&, double f, double p_min, StepFlags&);
+//   bool midpoint_correction(const Params&, const State& start, const State& trial,
+//                            State& end, double p_min, double yield_tolerance, StepFlags&);
+//                                                 // PlasticKernel::midpoint (second pass)
 //   Mat6 elastic_tangent(const Params&, const State&);
 //   Mat6 elastoplastic_tangent(const Params&, const State&);
 //   double state_difference(const State& a, const State& b);  // stress units, for step doubling
@@ -78,9 +81,22 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
   }
   plastic = true;
   M::begin_plastic(params, start, state);
+  const bool midpoint = options.kernel == PlasticKernel::midpoint;
+  typename M::State trial;
+  if (midpoint) trial = state;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     ++info.iterations;
     if (!M::plastic_correction(params, state, f, p_min, flags)) return false;
+    // Midpoint kernel: the first cutting-plane iterate is predictor enough (it only places the
+    // midpoint, to O(h²)); the midpoint pass solves f = 0 itself. If it cannot converge (its
+    // line from the trial misses the cone, or the return was ill-posed) the cutting plane goes
+    // on and its converged, first-order result is kept.
+    if (midpoint && iteration == 0 && !flags.normal_fallback &&
+        M::midpoint_correction(params, start, trial, state, p_min, options.yield_tolerance,
+                               flags)) {
+      info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
+      return true;
+    }
     f = M::yield(params, state);
     p = M::pressure(state);
     if (!std::isfinite(f) || !(p > 0.0)) return false;
@@ -246,12 +262,17 @@ UpdateResult<typename M::State> integrate(const typename M::Params& params,
   const double p_min = options.low_stress_ratio * p_at;
   State current = start;
   bool last_plastic = false;
-  const bool integrated =
-      options.substepping == SubsteppingRule::error_controlled
-          ? detail::integrate_error_controlled<M>(params, start, d_strain, options, p_min, p_at,
-                                                  info, current, last_plastic)
-          : detail::integrate_pressure_rule<M>(params, start, d_strain, options, p_min, p_at, info,
-                                               current, last_plastic);
+  bool integrated = false;
+  switch (options.substepping) {
+    case SubsteppingRule::error_controlled:
+      integrated = detail::integrate_error_controlled<M>(params, start, d_strain, options, p_min,
+                                                         p_at, info, current, last_plastic);
+      break;
+    case SubsteppingRule::pressure_rule:
+      integrated = detail::integrate_pressure_rule<M>(params, start, d_strain, options, p_min, p_at,
+                                                      info, current, last_plastic);
+      break;
+  }
   if (!integrated) return fail();
 
   const double p_end = M::pressure(current);

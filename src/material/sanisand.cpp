@@ -329,6 +329,117 @@ bool SanisandTraits::plastic_correction(const Params& constants, State& state, d
   return true;
 }
 
+bool SanisandTraits::midpoint_correction(const Params& constants, const State& start,
+                                         const State& trial, State& end, double p_min,
+                                         double yield_tolerance, StepFlags& flags) {
+  const SanisandParams& params = *constants.params;
+  // The cutting plane takes n, R, h, D at the trial and the iterates: when the trial leaves
+  // the narrow cone sideways (simple shear: |r − α| = sqrt(2/3) m, a few per cent) n at the
+  // trial is rotated from the true path's, and that rotation is the sub-increment's leading
+  // error (docs/material.md, "Local error of a sub-increment"). The flow quantities are taken
+  // at the midpoint of the start and the predicted end instead; ΔL follows from f = 0.
+  const Sym3 stress_m = 0.5 * (start.stress + end.stress);
+  const Sym3 alpha_m = 0.5 * (start.alpha + end.alpha);
+  const double e_m = 0.5 * (start.void_ratio + end.void_ratio);
+  const double l_m = 0.5 * (start.liquefaction_factor + end.liquefaction_factor);
+  const double p = tensor::mean(stress_m);
+  if (!(p > 0.0)) return false;
+  const double sqrt_p = std::sqrt(p);
+  const double G = constants.shear_factor * void_ratio_stiffness(e_m) * sqrt_p;
+  const double K = constants.bulk_to_shear * G;
+
+  const Sym3 distance = stress_m - p * (alpha_m + Sym3::Identity());
+  const double distance_norm = std::sqrt(distance.squaredNorm());
+  if (!(distance_norm > 0.0)) return false;
+  const Sym3 n = distance * (1.0 / distance_norm);
+  const Sym3 n2 = n * n;
+  const double tr_n3 = n2.cwiseProduct(n).sum();
+  const double cos3theta = std::clamp(kSqrt6 * tr_n3, -1.0, 1.0);
+  const double g = lode_interpolation(params.c, cos3theta);
+  const double psi = state_parameter(params, e_m, p);
+  const double alpha_n = alpha_m.cwiseProduct(n).sum();
+  const double gM = g * params.M;
+  const double bound_coef = kSqrt2over3 * (gM * std::exp(-params.n_b * psi) - params.m);
+  const double dilatancy_coef = kSqrt2over3 * (gM * std::exp(params.n_d * psi) - params.m);
+  const double phi = sf_factor(params, p, l_m);
+  const Sym3 fabric_m = 0.5 * (start.fabric + end.fabric);
+  const double A_d = params.A0 * phi * (1.0 + macaulay(fabric_m.cwiseProduct(n).sum()));
+  const double D = A_d * (dilatancy_coef - alpha_n);
+  const double b0 = constants.b0_factor * phi * (1.0 - params.c_h * e_m) / sqrt_p;
+  const double reversal_distance =
+      std::max(alpha_n - trial.alpha_in.cwiseProduct(n).sum(), kReversalDistanceFloor);
+  const double h = b0 / reversal_distance;
+  const double lode_weight = constants.lode_ratio * g;
+  const double B = 1.0 + 1.5 * lode_weight * cos3theta;
+  const double C = 3.0 * std::sqrt(1.5) * lode_weight;
+  const Sym3 R_dev = B * n - C * n2 + (C / 3.0) * Sym3::Identity();
+
+  // σ(ΔL) = σ_trial − ΔL (2G R' + K D I), α(ΔL) = α_trial + ΔL a, a = (2/3) h (α_θ^b − α):
+  // f(ΔL) = |s − p α| − sqrt(2/3) m p is a scalar equation, solved by Newton from the
+  // cutting plane's linearisation at the midpoint.
+  const Sym3 shear_rate = (2.0 * G) * R_dev;
+  const double pressure_rate = K * D;
+  const Sym3 hardening_rate = (2.0 / 3.0 * h) * (bound_coef * n - alpha_m);
+  const Sym3 s_trial = tensor::deviator(trial.stress);
+  const double p_trial = tensor::mean(trial.stress);
+  const double K_p = 2.0 / 3.0 * p * h * (bound_coef - alpha_n);
+  const double df_Ce_R = 2.0 * G * (B - C * tr_n3) - K * D * (alpha_n + constants.cone);
+  const double denominator = df_Ce_R + K_p;
+  if (!(denominator > kIllPosedRatio * (std::abs(K_p) + std::abs(df_Ce_R)))) return false;
+  double d_lambda = yield(constants, trial) / denominator;
+  bool converged = false;
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    const double p_l = p_trial - d_lambda * pressure_rate;
+    const Sym3 alpha_l = trial.alpha + d_lambda * hardening_rate;
+    const Sym3 v = s_trial - d_lambda * shear_rate - p_l * alpha_l;
+    const double v_norm = std::sqrt(v.squaredNorm());
+    const double f = v_norm - constants.cone * p_l;
+    if (!std::isfinite(f) || !(p_l > 0.0)) break;
+    if (std::abs(f) <= 0.1 * yield_tolerance * p_l) {
+      converged = true;
+      break;
+    }
+    const Sym3 dv = pressure_rate * alpha_l - shear_rate - p_l * hardening_rate;
+    const double df = v.cwiseProduct(dv).sum() / v_norm + constants.cone * pressure_rate;
+    if (!(df < 0.0)) break;
+    d_lambda -= f / df;
+  }
+  // On a large sub-increment the line σ_trial − ΔL (2G R' + K D I) can miss the moving cone
+  // (n at the trial far from n at the midpoint): the caller keeps the cutting-plane result.
+  // (Taking the cutting plane's ΔL plus a drift correction instead was measured to be far
+  // worse on the cyclic DSS: docs/material.md.)
+  if (!converged || !(d_lambda > 0.0)) return false;
+
+  State candidate = trial;
+  candidate.stress -= d_lambda * shear_rate;
+  candidate.stress.diagonal().array() -= d_lambda * pressure_rate;
+  candidate.alpha += d_lambda * hardening_rate;
+  const double plastic_volumetric = d_lambda * D;
+  if (plastic_volumetric < 0.0) {
+    const double decay = std::exp(params.c_z * plastic_volumetric);
+    candidate.fabric = decay * candidate.fabric - ((1.0 - decay) * params.z_max) * n;
+  }
+  candidate.eq_plastic_strain += d_lambda * kSqrt2over3 * tensor::norm(R_dev);
+  if (params.sf && p < params.p_th) {
+    const double rate =
+        cyclic_pressure_factor(params, candidate.p_in) * params.c_l * (1.0 - p / params.p_th);
+    candidate.liquefaction_factor =
+        grow_liquefaction_factor(candidate.liquefaction_factor, rate, params.n_l, d_lambda);
+  }
+  const double p_new = tensor::mean(candidate.stress);
+  if (!(p_new > 0.0) || !candidate.stress.allFinite()) return false;
+  bool cut_off = false;
+  if (p_new < p_min) {
+    candidate.stress *= p_min / p_new;
+    cut_off = true;
+  }
+  if (!(std::abs(yield(constants, candidate)) <= yield_tolerance * tensor::mean(candidate.stress)))
+    return false;
+  end = candidate;
+  flags.cut_off = flags.cut_off || cut_off;
+  return true;
+}
+
 Mat6 SanisandTraits::elastic_tangent(const Params& constants, const State& state) {
   const double G = constants.shear_factor * void_ratio_stiffness(state.void_ratio) *
                    std::sqrt(tensor::mean(state.stress));

@@ -146,6 +146,12 @@ struct SanisandTraits {
   static void begin_plastic(const Params&, const State& start, State& trial);
   static double yield(const Params& constants, const State& state);
   static bool plastic_correction(const Params&, State&, double f, double p_min, StepFlags& flags);
+  /// Second pass of PlasticKernel::midpoint: `end` enters as the first cutting-plane iterate
+  /// from `trial` (elastic predictor with the reversal rules applied) and is replaced by the
+  /// return of `trial` with the flow quantities frozen at the midpoint of `start` and `end`,
+  /// ΔL from f = 0 (Newton). False (and `end` unchanged) when that return does not converge.
+  static bool midpoint_correction(const Params&, const State& start, const State& trial, State& end,
+                                  double p_min, double yield_tolerance, StepFlags& flags);
   static Mat6 elastic_tangent(const Params&, const State&);
   static Mat6 elastoplastic_tangent(const Params&, const State&);
   /// Step-doubling error measure in stress units: |Δσ| or p |Δα| (a back-stress error is a

@@ -27,6 +27,20 @@ enum class SubsteppingRule : std::uint8_t {
   error_controlled,
 };
 
+/// How a plastic sub-increment is returned to the yield surface.
+enum class PlasticKernel : std::uint8_t {
+  /// Cutting plane (Simo & Ortiz 1985): flow direction, hardening and dilatancy taken at the
+  /// iterates, starting from the elastic trial. First order.
+  cutting_plane,
+  /// The first cutting-plane iterate is a predictor; the trial is then returned again with
+  /// the flow direction, hardening and dilatancy frozen at the midpoint of the start and the
+  /// predicted end state (ΔL from f = 0 by Newton). One order higher than the cutting plane
+  /// in the rotation of the loading direction (simple shear); 1.3–1.7 times the cost of a
+  /// cutting-plane sub-increment. Where the midpoint return cannot converge the cutting plane
+  /// finishes the sub-increment (first order). docs/material.md, "Midpoint kernel".
+  midpoint,
+};
+
 /// Integration controls shared by all models (spec 01, "Integration algorithm").
 struct IntegrationOptions {
   double substep_tolerance = 1e-3;  ///< ε_s: |Δσ_trial| ≤ ε_s p per sub-increment (inf disables)
@@ -46,6 +60,7 @@ struct IntegrationOptions {
   /// go below 1/max_substeps of the increment: there the error is accepted and the status is
   /// `unreliable` (substep_cap_hit).
   double error_tolerance = 1e-7;
+  PlasticKernel kernel = PlasticKernel::cutting_plane;
 };
 
 struct UpdateInfo {

@@ -46,8 +46,10 @@ double relative_error(const Sym3& sigma, const Sym3& reference) {
 }
 
 struct GridErrors {
-  double worst_small = 0.0;  ///< |Δε| ≤ 1e-4
-  double worst_large = 0.0;  ///< |Δε| = 1e-3
+  double worst_small = 0.0;                                  ///< |Δε| ≤ 1e-4
+  double worst_large = 0.0;                                  ///< |Δε| = 1e-3
+  double worst_large_axial = 0.0, worst_large_radial = 0.0;  ///< where worst_large is
+  bool worst_large_unreliable = false;
   long substeps = 0;
 };
 
@@ -65,9 +67,15 @@ GridErrors grid_errors(const SanisandParams& params, const SanisandState& start,
       errors.substeps += result.info.substeps;
       const double delta = relative_error(result.state.stress,
                                           reference_increment(params, start, d_axial, d_radial));
-      double& worst = std::max(std::abs(d_axial), std::abs(d_radial)) <= 1e-4 ? errors.worst_small
-                                                                              : errors.worst_large;
-      worst = std::max(worst, delta);
+      const bool small = std::max(std::abs(d_axial), std::abs(d_radial)) <= 1e-4;
+      if (small) {
+        errors.worst_small = std::max(errors.worst_small, delta);
+      } else if (delta > errors.worst_large) {
+        errors.worst_large = delta;
+        errors.worst_large_axial = d_axial;
+        errors.worst_large_radial = d_radial;
+        errors.worst_large_unreliable = result.info.status == Status::unreliable;
+      }
     }
   }
   return errors;
@@ -222,4 +230,127 @@ TEST(SanisandAccuracy, SubstepFloorMatchesPlainRuleOnCyclicDss) {
   EXPECT_GT(floored.floor_applied, 0);
   EXPECT_EQ(plain.floor_applied, 0);
   EXPECT_LT(floored.substeps, plain.substeps);
+}
+
+// The midpoint kernel on the iso-error grid: δ < 1 % for |Δε| ≤ 1e-4 at the ε_s = 3e-3 it is
+// benchmarked with; at the default ε_s δ < 1 % up to 1e-3 and at least as accurate as the
+// cutting plane for |Δε| ≤ 1e-4. (At ε_s = 3e-3 and |Δε| = 1e-3 the worst point, 2e-2, is
+// (1e-4, −1e-3), where p reaches the low-stress cut-off and the status is `unreliable`.)
+TEST(SanisandAccuracy, IsoErrorMapMidpointKernel) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
+  const SanisandState start = sanisand_initial_state(params, isotropic(100e3), 0.555);
+  const GridErrors rule = grid_errors(params, start, {});
+  const GridErrors same_rule = grid_errors(params, start, {.kernel = PlasticKernel::midpoint});
+  const GridErrors loose =
+      grid_errors(params, start, {.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint});
+  std::printf(
+      "iso-error worst delta |de|<=1e-4 / =1e-3 (sub-steps over the grid): cutting plane "
+      "%.2e / %.2e (%ld); midpoint eps_s 1e-3 %.2e / %.2e (%ld), 3e-3 %.2e / %.2e (%ld) at "
+      "(%g, %g)%s\n",
+      rule.worst_small, rule.worst_large, rule.substeps, same_rule.worst_small,
+      same_rule.worst_large, same_rule.substeps, loose.worst_small, loose.worst_large,
+      loose.substeps, loose.worst_large_axial, loose.worst_large_radial,
+      loose.worst_large_unreliable ? " unreliable" : "");
+  EXPECT_LT(loose.worst_small, 0.01);
+  EXPECT_LT(same_rule.worst_large, 0.01);
+  EXPECT_LE(same_rule.worst_small, rule.worst_small);
+}
+
+namespace {
+/// A state on the yield surface of the Ottawa reference model after 2000 1e-5 shear
+/// increments (γ_xz) from the K0 state of the DSS workload: loading in simple shear, where the
+/// trial stress leaves the narrow cone sideways and n at the trial is rotated.
+SanisandState sheared_state(const SanisandParams& params) {
+  SanisandState state =
+      sanisand_initial_state(params, tensor::from_components(51e3, 51e3, 102e3, 0, 0, 0), 0.5836);
+  for (int i = 0; i < 2000; ++i)
+    state = update(params, state, tensor::from_components(0, 0, 0, 0, 0, 0.5e-5), {}).state;
+  return state;
+}
+
+/// Stress error of one kernel step over a shear sub-increment `d_gamma` against 4096 steps.
+double shear_step_error(const SanisandParams& params, const SanisandState& start, double d_gamma,
+                        PlasticKernel kernel) {
+  const Sym3 d = tensor::from_components(0, 0, 0, 0, 0, 0.5 * d_gamma);
+  const IntegrationOptions one{.substep_tolerance = kNoSubstepping, .kernel = kernel};
+  const auto coarse = update(params, start, d, one);
+  EXPECT_TRUE(coarse.info.plastic);
+  SanisandState fine = start;
+  const IntegrationOptions reference{.substep_tolerance = kNoSubstepping, .yield_tolerance = 1e-12};
+  for (int i = 0; i < 4096; ++i) fine = update(params, fine, d / 4096.0, reference).state;
+  return tensor::norm(coarse.state.stress - fine.stress) / tensor::mean(fine.stress);
+}
+}  // namespace
+
+// Why the kernel exists (docs/material.md, "Local error of a sub-increment"): in simple shear
+// the cutting plane's local error is first order in the rotation of n (≈ h²), the midpoint's
+// one order higher. Halving the sub-increment divides the former by ≈ 4 and the latter by more,
+// and at the sub-increment size of the default rule the midpoint error is far smaller.
+TEST(SanisandAccuracy, MidpointKernelLocalErrorIsOneOrderHigherInShear) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
+  const SanisandState state = sheared_state(params);
+  const double h = 4e-6;  // γ step whose trial |Δσ| is ≈ 3e-3 p here
+  const double cp = shear_step_error(params, state, h, PlasticKernel::cutting_plane);
+  const double cp_half = shear_step_error(params, state, 0.5 * h, PlasticKernel::cutting_plane);
+  const double mid = shear_step_error(params, state, h, PlasticKernel::midpoint);
+  const double mid_half = shear_step_error(params, state, 0.5 * h, PlasticKernel::midpoint);
+  std::printf(
+      "shear sub-increment local error / p: cutting plane %.2e (h), %.2e (h/2); midpoint %.2e, "
+      "%.2e\n",
+      cp, cp_half, mid, mid_half);
+  EXPECT_GT(cp / cp_half, 3.0);
+  EXPECT_GT(mid / mid_half, 6.0);
+  EXPECT_LT(mid, 0.1 * cp);
+}
+
+namespace {
+/// The reference cyclic DSS of the benchmark (Ottawa F-65, CSR 0.174), first 6000 increments:
+/// p and τ every 50.
+std::vector<double> dss_path(const IntegrationOptions& options) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
+  SanisandState state =
+      sanisand_initial_state(params, tensor::from_components(51e3, 51e3, 102e3, 0, 0, 0), 0.5836);
+  std::vector<double> path;
+  double direction = 1.0;
+  for (int i = 0; i < 6000; ++i) {
+    const auto result = update(
+        params, state, tensor::from_components(0, 0, 0, 0, 0, 0.5 * direction * 1e-5), options);
+    EXPECT_EQ(result.info.status, Status::ok);
+    state = result.state;
+    if (i % 50 == 0) {
+      path.push_back(tensor::mean(state.stress));
+      path.push_back(state.stress(0, 2));
+    }
+    if (direction * state.stress(0, 2) >= 0.174 * 102e3) direction = -direction;
+  }
+  return path;
+}
+
+double largest_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+    worst = std::max(worst, std::abs(a[i] - b[i]));
+  return worst;
+}
+}  // namespace
+
+// Same limit (an integrator, not a different model): with ε_s = 1e-4 both kernels give the same
+// closed-loop cyclic DSS path to well within the default's own error, and the midpoint kernel
+// at ε_s = 3e-3 is closer to that limit than the default cutting plane at 1e-3.
+TEST(SanisandAccuracy, MidpointKernelConvergesToTheSameDssPath) {
+  const std::vector<double> limit = dss_path({.substep_tolerance = 1e-4});
+  const std::vector<double> midpoint_fine =
+      dss_path({.substep_tolerance = 1e-4, .kernel = PlasticKernel::midpoint});
+  const std::vector<double> midpoint =
+      dss_path({.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint});
+  const std::vector<double> default_rule = dss_path({});
+  const double same_limit = largest_difference(midpoint_fine, limit) / 102e3;
+  const double midpoint_error = largest_difference(midpoint, limit) / 102e3;
+  const double default_error = largest_difference(default_rule, limit) / 102e3;
+  std::printf(
+      "DSS path vs cutting plane eps_s 1e-4 (/p0): midpoint eps_s 1e-4 %.2e, midpoint 3e-3 "
+      "%.2e, default %.2e\n",
+      same_limit, midpoint_error, default_error);
+  EXPECT_LT(same_limit, 0.2 * default_error);
+  EXPECT_LT(midpoint_error, default_error);
 }
