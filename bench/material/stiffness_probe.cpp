@@ -9,6 +9,7 @@
 // since the last reversal.
 //
 //   build/release/bench/material/stiffness_probe [--every N] [--kernel cutting_plane|midpoint]
+//       [--eps-s ε_s]   (sub-increments of the rule at ε_s; default 1e-3)
 
 #include <algorithm>
 #include <array>
@@ -169,9 +170,12 @@ int main(int argc, char** argv) {
   PlasticKernel kernel = PlasticKernel::cutting_plane;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--every") == 0 && i + 1 < argc) every = std::atoi(argv[++i]);
+    if (std::strcmp(argv[i], "--eps-s") == 0 && i + 1 < argc)
+      options.substep_tolerance = std::atof(argv[++i]);
     if (std::strcmp(argv[i], "--kernel") == 0 && i + 1 < argc) {
-      kernel = std::strcmp(argv[++i], "midpoint") == 0 ? PlasticKernel::midpoint
-                                                       : PlasticKernel::cutting_plane;
+      ++i;
+      kernel = std::strcmp(argv[i], "midpoint") == 0 ? PlasticKernel::midpoint
+                                                     : PlasticKernel::cutting_plane;
     }
   }
   std::printf("# probed kernel: %s (the 64-step reference uses the cutting plane)\n",
