@@ -354,3 +354,32 @@ TEST(SanisandAccuracy, MidpointKernelConvergesToTheSameDssPath) {
   EXPECT_LT(same_limit, 0.2 * default_error);
   EXPECT_LT(midpoint_error, default_error);
 }
+
+// The drained curve of DrainedCurveConvergesInSubstepTolerance under the midpoint kernel at
+// ε_s = 3e-3 is closer to the ε_s = 1e-4 curve than the default's.
+TEST(SanisandAccuracy, MidpointKernelDrainedCurve) {
+  const MaterialModel model = sanisand_from_table("ottawa-f65", {}, {.sf = false});
+  auto curve = [&](const IntegrationOptions& options) {
+    std::vector<double> q;
+    TriaxialStep step{initial_state(model, isotropic(200e3), 0.555), {}, 0, 0};
+    for (int i = 0; i < 1000; ++i) {
+      step = drained_step(model, step, 1e-4, 200e3, options);
+      EXPECT_NE(step.info.status, Status::failed);
+      q.push_back(q_of(step.state));
+    }
+    return q;
+  };
+  const std::vector<double> reference = curve({.substep_tolerance = 1e-4});
+  const std::vector<double> midpoint =
+      curve({.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint});
+  const std::vector<double> default_rule = curve({});
+  double q_max = 0.0, midpoint_error = 0.0, default_error = 0.0;
+  for (std::size_t i = 0; i < reference.size(); ++i) {
+    q_max = std::max(q_max, reference[i]);
+    midpoint_error = std::max(midpoint_error, std::abs(midpoint[i] - reference[i]));
+    default_error = std::max(default_error, std::abs(default_rule[i] - reference[i]));
+  }
+  std::printf("drained curve error vs eps_s=1e-4: midpoint 3e-3 %.2e, default %.2e\n",
+              midpoint_error / q_max, default_error / q_max);
+  EXPECT_LT(midpoint_error, default_error);
+}
