@@ -62,12 +62,43 @@ const char* pair_kernel_name(PairKernel kernel) {
   return "?";
 }
 
+namespace {
+
+// lanesN::compact() one pair at a time.
+std::size_t compact_scalar(const PairKernelData& D, std::size_t begin, std::size_t end,
+                           std::uint32_t* touching) {
+  std::size_t count = 0;
+  for (std::size_t p = begin; p < end; ++p) {
+    const std::uint32_t a = D.i[p], b = D.j[p];
+    const V3 d = D.position[a] - D.position[b];
+    const double sum_r = D.radius[a] + D.radius[b];
+    const bool touches = !(dot(d, d) >= sum_r * sum_r);
+    // Written always, kept when touching: touching and listed-only pairs alternate
+    // unpredictably, a branch would mispredict.
+    touching[count] = static_cast<std::uint32_t>(p);
+    count += touches ? 1 : 0;
+    // Both conditions are unpredictable alone, their conjunction (a contact that just
+    // separated) is rare: no branch on either alone.
+    if (static_cast<int>(D.state[p] != 0) & static_cast<int>(!touches)) {
+      D.history[p] = ContactHistory{};
+      D.state[p] = 0;
+    }
+  }
+  return count;
+}
+
+bool fits_vector_offsets(std::size_t pairs, std::size_t particles) {
+  // The vector loads index with 32-bit offsets (pair index x 9, particle id x 3).
+  constexpr std::size_t max_offset = 0x7fffffff;
+  return pairs <= max_offset / 9 && particles <= max_offset / 3;
+}
+
+}  // namespace
+
 void touching_pair_forces(PairKernel kernel, const ContactLaw& law, double dt,
                           const PairKernelData& D, const std::uint32_t* touching, std::size_t count,
                           std::size_t pairs, std::size_t particles) {
-  // The vector loads index with 32-bit offsets (pair index x 9, particle id x 3).
-  constexpr std::size_t max_offset = 0x7fffffff;
-  if (pairs > max_offset / 9 || particles > max_offset / 3) kernel = PairKernel::scalar;
+  if (!fits_vector_offsets(pairs, particles)) kernel = PairKernel::scalar;
   switch (kernel) {
     case PairKernel::avx512:
       lanes8::run(law, dt, D, touching, count);
@@ -91,6 +122,32 @@ void touching_pair_forces(PairKernel kernel, const ContactLaw& law, double dt,
     D.normal_force[p] = out.normal_force;
     D.state[p] = static_cast<std::uint8_t>((out.touching ? pair_state_touching : 0) |
                                            (out.sliding ? pair_state_sliding : 0));
+  }
+}
+
+void evaluate_pairs(PairKernel kernel, const ContactLaw& law, double dt, const PairKernelData& D,
+                    std::size_t begin, std::size_t end, std::uint32_t* scratch, std::size_t pairs,
+                    std::size_t particles) {
+  if (begin >= end) return;
+  if (!fits_vector_offsets(pairs, particles)) kernel = PairKernel::scalar;
+  // Chunks small enough that the positions and radii the overlap test loaded are still in
+  // L1 when the kernel reloads them.
+  constexpr std::size_t chunk = 1024;
+  for (std::size_t c = begin; c < end; c += chunk) {
+    const std::size_t e = std::min(end, c + chunk);
+    switch (kernel) {
+      case PairKernel::avx512:
+        lanes8::run(law, dt, D, scratch, lanes8::compact(D, c, e, scratch));
+        break;
+      case PairKernel::avx2:
+        lanes4::run(law, dt, D, scratch, lanes4::compact(D, c, e, scratch));
+        break;
+      case PairKernel::automatic:
+      case PairKernel::scalar:
+        touching_pair_forces(PairKernel::scalar, law, dt, D, scratch,
+                             compact_scalar(D, c, e, scratch), pairs, particles);
+        break;
+    }
   }
 }
 

@@ -51,4 +51,12 @@ void touching_pair_forces(PairKernel kernel, const ContactLaw& law, double dt,
                           const PairKernelData& data, const std::uint32_t* touching,
                           std::size_t count, std::size_t pairs, std::size_t particles);
 
+/// The pair pass over the list range [begin, end): tests every pair for overlap (bit for bit
+/// the test of contact_pair()), erases the history of pairs that separated, and evaluates
+/// the touching ones with `kernel` (chunk by chunk, so the data stays in cache). `scratch`
+/// has room for end - begin indices.
+void evaluate_pairs(PairKernel kernel, const ContactLaw& law, double dt, const PairKernelData& data,
+                    std::size_t begin, std::size_t end, std::uint32_t* scratch, std::size_t pairs,
+                    std::size_t particles);
+
 }  // namespace liquefy::dem

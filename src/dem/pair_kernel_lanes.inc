@@ -188,6 +188,81 @@ inline void batch(const ContactLaw& law, double dt, const PairKernelData& D, con
     D.state[p[l]] = static_cast<std::uint8_t>(pair_state_touching | (slip[l] != 0 ? pair_state_sliding : 0));
 }
 
+// Bit l set where byte l of `bytes` (W state bytes) is non-zero.
+inline unsigned nonzero_bytes(const std::uint8_t* bytes) {
+#if LIQUEFY_LANES == 4
+  std::uint32_t s;
+  std::memcpy(&s, bytes, sizeof s);
+  const std::uint32_t t = (s | (s >> 1) | (s >> 2) | (s >> 3) | (s >> 4) | (s >> 5) | (s >> 6) | (s >> 7)) & 0x01010101u;
+  return (t * 0x01020408u) >> 24;  // byte l's low bit lands on bit 24 + l, no carries
+#else
+  std::uint64_t s;
+  std::memcpy(&s, bytes, sizeof s);
+  const std::uint64_t t = (s | (s >> 1) | (s >> 2) | (s >> 3) | (s >> 4) | (s >> 5) | (s >> 6) | (s >> 7)) & 0x0101010101010101ull;
+  return static_cast<unsigned>((t * 0x0102040810204080ull) >> 56);
+#endif
+}
+
+inline unsigned bits(vm m) {
+#if LIQUEFY_LANES == 4
+  return static_cast<unsigned>(_mm256_movemask_pd((__m256d)m));
+#else
+  return _mm512_test_epi64_mask((__m512i)m, (__m512i)m);
+#endif
+}
+
+// The overlap test of pairs [begin, end) (bit for bit the test of contact_pair()): the
+// touching ones' indices go to touching[0..), a pair that stopped touching has its history
+// erased (separation). Returns the number of touching pairs. touching[] must have room for
+// end - begin indices: each batch writes W of them at the current count.
+std::size_t compact(const PairKernelData& D, std::size_t begin, std::size_t end, std::uint32_t* touching) {
+  const double* pos = &D.position[0].x;
+  std::size_t count = 0, p = begin;
+  for (; p + W <= end; p += W) {
+    const vi a = load_index(D.i + p, 3), b = load_index(D.j + p, 3);
+    const vi a1 = load_index(D.i + p, 1), b1 = load_index(D.j + p, 1);
+    const V d = load3(pos, a, 0) - load3(pos, b, 0);
+    const vd sum_r = load(D.radius, a1, 0) + load(D.radius, b1, 0);
+    const unsigned touch = bits(~(dot(d, d) >= sum_r * sum_r));
+    vi index;
+    for (int l = 0; l < W; ++l) index[l] = static_cast<int>(p) + l;
+#if LIQUEFY_LANES == 4
+    for (int l = 0; l < W; ++l) {
+      touching[count] = static_cast<std::uint32_t>(index[l]);
+      count += (touch >> l) & 1u;
+    }
+#else
+    // Compressed in a register and stored whole (W indices): a compressing store to memory
+    // is microcoded on AMD.
+    typedef int v16i __attribute__((vector_size(64)));
+    v16i wide{};
+    for (int l = 0; l < W; ++l) wide[l] = index[l];
+    const __m512i packed = _mm512_maskz_compress_epi32(static_cast<__mmask16>(touch), (__m512i)wide);
+    std::memcpy(touching + count, &packed, W * sizeof(std::uint32_t));
+    count += static_cast<std::size_t>(__builtin_popcount(touch));
+#endif
+    const unsigned separated = nonzero_bytes(D.state + p) & ~touch & ((1u << W) - 1u);
+    if (separated != 0)
+      for (int l = 0; l < W; ++l)
+        if ((separated >> l) & 1u) {
+          D.history[p + l] = ContactHistory{};
+          D.state[p + l] = 0;
+        }
+  }
+  for (; p < end; ++p) {
+    const V3 d = D.position[D.i[p]] - D.position[D.j[p]];
+    const double sum_r = D.radius[D.i[p]] + D.radius[D.j[p]];
+    const bool touches = !(dot(d, d) >= sum_r * sum_r);
+    touching[count] = static_cast<std::uint32_t>(p);
+    count += touches ? 1 : 0;
+    if (!touches && D.state[p] != 0) {
+      D.history[p] = ContactHistory{};
+      D.state[p] = 0;
+    }
+  }
+  return count;
+}
+
 // Full batches, then the tail padded with the last pair (it computes and stores the same
 // values twice: all loads of a batch come before its stores).
 void run(const ContactLaw& law, double dt, const PairKernelData& D, const std::uint32_t* touching,

@@ -267,27 +267,7 @@ void Simulation::pair_forces() {
     const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t begin = m * me / team, end = m * (me + 1) / team;
-    std::size_t count = 0;
-    for (std::size_t p = begin; p < end; ++p) {
-      const std::uint32_t a = Q.i[p], b = Q.j[p];
-      // Most listed pairs are within the skin but not touching: the same overlap test, bit
-      // for bit, as in contact_pair(). A pair that stopped touching has its history erased
-      // (separation); the gather skips non-touching pairs, so their stale outputs are never
-      // read. The index is written unconditionally and kept only when touching: touching
-      // and listed-only pairs alternate unpredictably, a branch would mispredict.
-      const V3 d = P.position[a] - P.position[b];
-      const double sum_r = P.radius[a] + P.radius[b];
-      const bool touches = dot(d, d) < sum_r * sum_r;
-      touching[begin + count] = static_cast<std::uint32_t>(p);
-      count += touches ? 1 : 0;
-      // Both conditions are unpredictable alone, their conjunction (a contact that just
-      // separated) is rare: evaluated without a branch on either.
-      if (static_cast<int>(Q.state[p] != 0) & static_cast<int>(!touches)) {
-        Q.history[p] = ContactHistory{};
-        Q.state[p] = 0;
-      }
-    }
-    touching_pair_forces(kernel, law, dt, data, touching + begin, count, m, P.size());
+    evaluate_pairs(kernel, law, dt, data, begin, end, touching + begin, m, P.size());
   }
 }
 
