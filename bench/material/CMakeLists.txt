@@ -9,7 +9,7 @@ target_link_libraries(substep_study PRIVATE liquefy::material)
 liquefy_apply_flags(substep_study)
 
 # Local error of a cutting-plane sub-increment against the stiffness of the back-stress update
-# (docs/material.md, "Stiff back-stress update").
+# (docs/material.md, "Local error of a sub-increment").
 add_executable(stiffness_probe stiffness_probe.cpp)
 target_link_libraries(stiffness_probe PRIVATE liquefy::material)
 liquefy_apply_flags(stiffness_probe)

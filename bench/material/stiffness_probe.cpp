@@ -1,12 +1,12 @@
 // Where the cutting-plane sub-increment's local error comes from (docs/material.md,
-// "Stiff back-stress update"): replays the closed-loop cyclic DSS (Ottawa reference) and the
+// "Local error of a sub-increment"): replays the closed-loop cyclic DSS (Ottawa reference) and the
 // cyclic triaxial (Toyoura DM04) of bench_material under the default rule and, for every
 // sub-increment of every `--every`-th increment, integrates that sub-increment once (as the
 // rule does) and as 64 kernel steps (converged to ≈ 1/64 of the error). The local error
 // max(|Δσ|, p|Δα|)/p is binned against x = (α − α_in):n at the start of the sub-increment,
-// against the hardening step u = |Δα| / |α_b − α| (the explicit kernel's ΔL (2/3) h), and
-// against the rotation of n over the sub-increment and against the number of sub-increments
-// since the last reversal.
+// against the hardening step u = |Δα| / |α_b − α| (the cutting plane’s ΔL (2/3) h), and
+// against the rotation of n over the sub-increment and at its elastic trial, and against the number
+// of sub-increments since the last reversal.
 //
 //   build/release/bench/material/stiffness_probe [--every N] [--kernel cutting_plane|midpoint]
 //       [--eps-s ε_s]   (sub-increments of the rule at ε_s; default 1e-3)
@@ -66,6 +66,8 @@ struct Probe {
   Bins by_u{"u = |Δα| / |α_b − α| (ΔL (2/3) h)", {1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1}};
   Bins by_rotation{"rotation of n over the sub-increment, |n1 − n0|",
                    {1e-5, 1e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1}};
+  Bins by_trial_rotation{"rotation of n at the elastic trial, |n_trial − n0|",
+                         {1e-3, 3e-3, 1e-2, 3e-2, 1e-1, 3e-1}};
   Bins by_age{"sub-increments since reversal", {1, 2, 4, 8, 16, 64, 256, 1024, 8192}};
   double total_sq = 0;
   long samples = 0;
@@ -100,6 +102,11 @@ SanisandState probe_increment(const SanisandParams& params, const SanisandState&
       probe.by_x.add(x, error);
       probe.by_u.add(u, error);
       probe.by_rotation.add(tensor::norm(pt.n - evaluate(params, state).n), error);
+      IntegrationOptions elastic = one;
+      elastic.yield_tolerance = 1e300;  // the elastic predictor alone
+      const SanisandState trial = update(params, state, part, elastic).state;
+      probe.by_trial_rotation.add(
+          tensor::norm(evaluate(params, trial).n - evaluate(params, state).n), error);
       probe.by_age.add(static_cast<double>(age), error);
       probe.total_sq += error * error;
       ++probe.samples;
@@ -140,6 +147,7 @@ void dss(int every, const IntegrationOptions& options, PlasticKernel kernel) {
   probe.by_x.print(probe.total_sq);
   probe.by_u.print(probe.total_sq);
   probe.by_rotation.print(probe.total_sq);
+  probe.by_trial_rotation.print(probe.total_sq);
   probe.by_age.print(probe.total_sq);
 }
 
@@ -160,6 +168,7 @@ void triaxial(int every, const IntegrationOptions& options, PlasticKernel kernel
   probe.by_x.print(probe.total_sq);
   probe.by_u.print(probe.total_sq);
   probe.by_rotation.print(probe.total_sq);
+  probe.by_trial_rotation.print(probe.total_sq);
   probe.by_age.print(probe.total_sq);
 }
 }  // namespace

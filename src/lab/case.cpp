@@ -347,6 +347,9 @@ LabCase read_lab_case(io::TableReader& root) {
                         ? material::SubsteppingRule::error_controlled
                         : material::SubsteppingRule::pressure_rule;
     o.error_tolerance = integration->real("error_tolerance", io::Range::positive(), o.error_tolerance);
+    o.kernel = integration->choice("kernel", {"cutting_plane", "midpoint"}, "cutting_plane") == "midpoint"
+                   ? material::PlasticKernel::midpoint
+                   : material::PlasticKernel::cutting_plane;
     integration->finish();
   }
   if (auto solver = root.optional_table("solver")) {

@@ -35,9 +35,10 @@ enum class PlasticKernel : std::uint8_t {
   /// The first cutting-plane iterate is a predictor; the trial is then returned again with
   /// the flow direction, hardening and dilatancy frozen at the midpoint of the start and the
   /// predicted end state (ΔL from f = 0 by Newton). One order higher than the cutting plane
-  /// in the rotation of the loading direction (simple shear); 1.3–1.7 times the cost of a
+  /// in the rotation of the loading direction (simple shear); 1.3–1.9 times the cost of a
   /// cutting-plane sub-increment. Where the midpoint return cannot converge the cutting plane
-  /// finishes the sub-increment (first order). docs/material.md, "Midpoint kernel".
+  /// finishes the sub-increment (first order). docs/material.md, "Local error of a
+  /// sub-increment, and the midpoint kernel".
   midpoint,
 };
 

@@ -24,8 +24,12 @@ void* operator new(std::size_t size) {
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 using namespace liquefy;
 using namespace liquefy::material;
@@ -38,6 +42,8 @@ TEST(SanisandNoAllocation, UpdatesDoNotAllocate) {
     const long before = g_allocations.load();
     for (int i = 0; i < 300; ++i) step = undrained_step(model, step, i < 150 ? 1e-4 : -1e-4);
     for (int i = 0; i < 50; ++i) step = drained_step(model, step, 1e-4, 100e3);
+    const IntegrationOptions midpoint{.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint};
+    for (int i = 0; i < 50; ++i) step = drained_step(model, step, 1e-4, 100e3, midpoint);
     (void)drift_correct(model, step.state, {});
     const long after = g_allocations.load();
     EXPECT_EQ(after - before, 0) << preset;
