@@ -151,4 +151,30 @@ void evaluate_pairs(PairKernel kernel, const ContactLaw& law, double dt, const P
   }
 }
 
+void sum_pair_forces(PairKernel kernel, const PairSums& S, std::size_t begin, std::size_t end,
+                     V3* force, V3* torque) {
+  if (kernel == PairKernel::avx2 || kernel == PairKernel::avx512) {
+    lanes4::sum_pair_forces(S, begin, end, force, torque);
+    return;
+  }
+  for (std::size_t i = begin; i < end; ++i) {
+    V3 f{}, t{};
+    // Touching and listed-only pairs are mixed unpredictably: a 0/1 weight instead of a
+    // branch (the slots of non-touching pairs hold finite stale values, so they add zeros).
+    for (std::uint32_t p = S.as_i_offset[i]; p < S.as_i_offset[i + 1]; ++p) {
+      const double w = static_cast<double>(S.state[p] & pair_state_touching);
+      f += w * S.force_i[p];
+      t += w * S.torque_i[p];
+    }
+    for (std::uint32_t k = S.as_j_offset[i]; k < S.as_j_offset[i + 1]; ++k) {
+      const std::uint32_t p = S.as_j_pair[k];
+      const double w = static_cast<double>(S.state[p] & pair_state_touching);
+      f -= w * S.force_i[p];
+      t += w * S.torque_j[p];
+    }
+    force[i] = f;
+    torque[i] = t;
+  }
+}
+
 }  // namespace liquefy::dem

@@ -59,4 +59,18 @@ void evaluate_pairs(PairKernel kernel, const ContactLaw& law, double dt, const P
                     std::size_t begin, std::size_t end, std::uint32_t* scratch, std::size_t pairs,
                     std::size_t particles);
 
+/// The per-particle gather's inputs: the pairs' outputs and where each particle is the i or
+/// the j member (CSR over particles, pair order kept).
+struct PairSums {
+  const V3 *force_i, *torque_i, *torque_j;
+  const std::uint8_t* state;
+  const std::uint32_t *as_i_offset, *as_j_offset, *as_j_pair;
+};
+/// For particles [begin, end): force[i], torque[i] = the sums over i's touching pairs in
+/// list order, first as the i member (+force_i, +torque_i) then as the j member (-force_i,
+/// +torque_j), starting from zero. Any kernel but scalar uses 256-bit registers (AVX2
+/// instruction set); every path gives the same bits.
+void sum_pair_forces(PairKernel kernel, const PairSums& sums, std::size_t begin, std::size_t end,
+                     V3* force, V3* torque);
+
 }  // namespace liquefy::dem

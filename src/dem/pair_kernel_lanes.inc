@@ -276,4 +276,32 @@ void run(const ContactLaw& law, double dt, const PairKernelData& D, const std::u
   }
 }
 
+#if LIQUEFY_LANES == 4
+// sum_pair_forces() with x, y, z in one register (the fourth lane is masked off in loads and
+// stores, so no element past an array's end is touched). Same additions in the same order;
+// a non-touching pair adds +0 (an AND instead of the scalar 0/1 weight, which adds +-0: the
+// same, since a sum that starts at +0 never becomes -0).
+void sum_pair_forces(const PairSums& S, std::size_t begin, std::size_t end, V3* force, V3* torque) {
+  const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+  for (std::size_t i = begin; i < end; ++i) {
+    __m256d f = _mm256_setzero_pd(), t = _mm256_setzero_pd();
+    for (std::uint32_t p = S.as_i_offset[i]; p < S.as_i_offset[i + 1]; ++p) {
+      const __m256d w = _mm256_castsi256_pd(
+          _mm256_set1_epi64x(-static_cast<long long>(S.state[p] & pair_state_touching)));
+      f = _mm256_add_pd(f, _mm256_and_pd(w, _mm256_maskload_pd(&S.force_i[p].x, xyz)));
+      t = _mm256_add_pd(t, _mm256_and_pd(w, _mm256_maskload_pd(&S.torque_i[p].x, xyz)));
+    }
+    for (std::uint32_t k = S.as_j_offset[i]; k < S.as_j_offset[i + 1]; ++k) {
+      const std::uint32_t p = S.as_j_pair[k];
+      const __m256d w = _mm256_castsi256_pd(
+          _mm256_set1_epi64x(-static_cast<long long>(S.state[p] & pair_state_touching)));
+      f = _mm256_sub_pd(f, _mm256_and_pd(w, _mm256_maskload_pd(&S.force_i[p].x, xyz)));
+      t = _mm256_add_pd(t, _mm256_and_pd(w, _mm256_maskload_pd(&S.torque_j[p].x, xyz)));
+    }
+    _mm256_maskstore_pd(&force[i].x, xyz, f);
+    _mm256_maskstore_pd(&torque[i].x, xyz, t);
+  }
+}
+#endif
+
 }  // namespace LIQUEFY_LANES_NS

@@ -285,27 +285,17 @@ void Simulation::gather_forces(bool half_kick) {
   const double half = 0.5 * options_.dt;
   Particles& P = particles;
   const Pairs& Q = pairs_;
+  const PairSums sums{Q.force_i.data(),    Q.torque_i.data(),   Q.torque_j.data(), Q.state.data(),
+                      as_i_offset_.data(), as_j_offset_.data(), as_j_pair_.data()};
   const int threads = threads_for(options_.threads, particles.size());
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (std::size_t c = 0; c < chunks; ++c) {
     std::array<double, 6> wall_force{};
     std::array<int, 6> wall_contacts{};
     const std::size_t end = std::min(n, (c + 1) * wall_chunk);
+    sum_pair_forces(pair_kernel_, sums, c * wall_chunk, end, P.force.data(), P.torque.data());
     for (std::size_t i = c * wall_chunk; i < end; ++i) {
-      V3 f{}, t{};
-      // Touching and listed-only pairs are mixed unpredictably: a 0/1 weight instead of a
-      // branch (the slots of non-touching pairs hold finite stale values, so they add zeros).
-      for (std::uint32_t p = as_i_offset_[i]; p < as_i_offset_[i + 1]; ++p) {
-        const double w = static_cast<double>(Q.state[p] & touching_bit);
-        f += w * Q.force_i[p];
-        t += w * Q.torque_i[p];
-      }
-      for (std::uint32_t k = as_j_offset_[i]; k < as_j_offset_[i + 1]; ++k) {
-        const std::uint32_t p = as_j_pair_[k];
-        const double w = static_cast<double>(Q.state[p] & touching_bit);
-        f -= w * Q.force_i[p];
-        t += w * Q.torque_j[p];
-      }
+      V3 f = P.force[i], t = P.torque[i];  // the pair sums, walls added below
       const double ri = P.radius[i];
       for (int axis = 0; axis < 3; ++axis) {
         const double xa = P.position[i][axis];
