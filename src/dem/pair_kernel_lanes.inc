@@ -268,7 +268,19 @@ std::size_t compact(const PairKernelData& D, std::size_t begin, std::size_t end,
 void run(const ContactLaw& law, double dt, const PairKernelData& D, const std::uint32_t* touching,
          std::size_t count) {
   std::size_t k = 0;
-  for (; k + W <= count; k += W) batch(law, dt, D, touching + k);
+  for (; k + W <= count; k += W) {
+    // The pair data does not stay in L2 from one step to the next (history and outputs of
+    // every listed pair: ~3 MB for the 4913-sphere benchmark): requested two batches ahead,
+    // with the j particles' velocities (random ids; the i ids advance with the list).
+    if (k + 3 * W <= count)
+      for (int l = 0; l < W; ++l) {
+        const std::uint32_t q = touching[k + 2 * W + l];
+        __builtin_prefetch(&D.history[q], 1);
+        __builtin_prefetch(&D.angular_velocity[D.j[q]], 0);
+        __builtin_prefetch(&D.velocity[D.j[q]], 0);
+      }
+    batch(law, dt, D, touching + k);
+  }
   if (k < count) {
     std::uint32_t tail[W];
     for (int l = 0; l < W; ++l) tail[l] = touching[std::min(k + l, count - 1)];
