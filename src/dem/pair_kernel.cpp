@@ -7,6 +7,17 @@
 
 namespace liquefy::dem {
 
+namespace {
+// Per touching pair of a chunk (in compacted order), what the overlap test computed and the
+// vector kernel needs again: d = x_i - x_j and the radii.
+struct PairGeometry {
+  double *dx, *dy, *dz, *ri, *rj;
+};
+// Pairs per chunk of the pair pass: small enough that what the overlap test loaded is still
+// in L1 when the kernel runs.
+constexpr std::size_t geometry_chunk = 1024;
+}  // namespace
+
 // Only the functions defined between push and pop are compiled for AVX2 / AVX-512; inline
 // functions from the headers above keep the baseline target (no AVX code can leak into the
 // rest of the binary through a shared inline definition).
@@ -99,16 +110,27 @@ void touching_pair_forces(PairKernel kernel, const ContactLaw& law, double dt,
                           const PairKernelData& D, const std::uint32_t* touching, std::size_t count,
                           std::size_t pairs, std::size_t particles) {
   if (!fits_vector_offsets(pairs, particles)) kernel = PairKernel::scalar;
-  switch (kernel) {
-    case PairKernel::avx512:
-      lanes8::run(law, dt, D, touching, count);
-      return;
-    case PairKernel::avx2:
-      lanes4::run(law, dt, D, touching, count);
-      return;
-    case PairKernel::automatic:
-    case PairKernel::scalar:
-      break;
+  if (kernel == PairKernel::avx2 || kernel == PairKernel::avx512) {
+    // The geometry compact() would have left, chunk by chunk (same subtraction).
+    alignas(64) double geometry[5][geometry_chunk + 8];
+    const PairGeometry g{geometry[0], geometry[1], geometry[2], geometry[3], geometry[4]};
+    for (std::size_t c = 0; c < count; c += geometry_chunk) {
+      const std::size_t n = std::min(count - c, geometry_chunk);
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::uint32_t p = touching[c + k];
+        const V3 d = D.position[D.i[p]] - D.position[D.j[p]];
+        g.dx[k] = d.x;
+        g.dy[k] = d.y;
+        g.dz[k] = d.z;
+        g.ri[k] = D.radius[D.i[p]];
+        g.rj[k] = D.radius[D.j[p]];
+      }
+      if (kernel == PairKernel::avx512)
+        lanes8::run(law, dt, D, touching + c, n, g);
+      else
+        lanes4::run(law, dt, D, touching + c, n, g);
+    }
+    return;
   }
   for (std::size_t k = 0; k < count; ++k) {
     const std::uint32_t p = touching[k], a = D.i[p], b = D.j[p];
@@ -130,17 +152,17 @@ void evaluate_pairs(PairKernel kernel, const ContactLaw& law, double dt, const P
                     std::size_t particles) {
   if (begin >= end) return;
   if (!fits_vector_offsets(pairs, particles)) kernel = PairKernel::scalar;
-  // Chunks small enough that the positions and radii the overlap test loaded are still in
-  // L1 when the kernel reloads them.
-  constexpr std::size_t chunk = 1024;
+  constexpr std::size_t chunk = geometry_chunk;
+  alignas(64) double geometry[5][chunk + 8];  // + 8: whole registers stored at the count
+  const PairGeometry g{geometry[0], geometry[1], geometry[2], geometry[3], geometry[4]};
   for (std::size_t c = begin; c < end; c += chunk) {
     const std::size_t e = std::min(end, c + chunk);
     switch (kernel) {
       case PairKernel::avx512:
-        lanes8::run(law, dt, D, scratch, lanes8::compact(D, c, e, scratch));
+        lanes8::run(law, dt, D, scratch, lanes8::compact(D, c, e, scratch, g), g);
         break;
       case PairKernel::avx2:
-        lanes4::run(law, dt, D, scratch, lanes4::compact(D, c, e, scratch));
+        lanes4::run(law, dt, D, scratch, lanes4::compact(D, c, e, scratch, g), g);
         break;
       case PairKernel::automatic:
       case PairKernel::scalar:

@@ -61,6 +61,11 @@ inline vd load(const double* base, vi index, int offset) {
 inline V load3(const double* base, vi index, int offset) {
   return {load(base, index, offset), load(base, index, offset + 1), load(base, index, offset + 2)};
 }
+inline vd contiguous(const double* x) {
+  vd r;
+  std::memcpy(&r, x, sizeof r);
+  return r;
+}
 inline vi load_index(const std::uint32_t* index, int stride) {
   vi r;
   std::memcpy(&r, index, sizeof r);
@@ -109,27 +114,26 @@ inline V spring_force(const SpringLaw& law, V& xi, const V& v, vd damping, vd li
   return sel(stick, trial, f_slip);
 }
 
-// contact_pair() for W overlapping pairs p[0..W).
-inline void batch(const ContactLaw& law, double dt, const PairKernelData& D, const std::uint32_t* p) {
+// contact_pair() for W overlapping pairs p[0..W), whose branch vector d = x_i - x_j and
+// radii compact() left in g at [k, k + W) (contiguous loads instead of eight gathers).
+inline void batch(const ContactLaw& law, double dt, const PairKernelData& D, const std::uint32_t* p,
+                  const PairGeometry& g, std::size_t k) {
   std::uint32_t ids[2][W];
   for (int l = 0; l < W; ++l) {
     ids[0][l] = D.i[p[l]];
     ids[1][l] = D.j[p[l]];
   }
   const vi a = load_index(ids[0], 3), b = load_index(ids[1], 3);
-  const vi a1 = load_index(ids[0], 1), b1 = load_index(ids[1], 1);
   const vi p2 = load_index(p, 2), p9 = load_index(p, 9);
-  const double* pos = &D.position[0].x;
   const double* vel = &D.velocity[0].x;
   const double* ang = &D.angular_velocity[0].x;
-  const V xi = load3(pos, a, 0), xj = load3(pos, b, 0);
-  const vd ri = load(D.radius, a1, 0), rj = load(D.radius, b1, 0);
+  const V d = {contiguous(g.dx + k), contiguous(g.dy + k), contiguous(g.dz + k)};
+  const vd ri = contiguous(g.ri + k), rj = contiguous(g.rj + k);
   const double* pc = &D.constants[0].a_red;
   const vd a_red = load(pc, p2, 0), c_n = load(pc, p2, 1);
   double* hist = &D.history[0].sliding.x;
   V hs = load3(hist, p9, 0), hr = load3(hist, p9, 3), ho = load3(hist, p9, 6);
 
-  const V d = xi - xj;
   const vd sum_r = ri + rj;
   const vd dist2 = dot(d, d);
   const vd dist = vsqrt(dist2);
@@ -215,23 +219,40 @@ inline unsigned bits(vm m) {
 // touching ones' indices go to touching[0..), a pair that stopped touching has its history
 // erased (separation). Returns the number of touching pairs. touching[] must have room for
 // end - begin indices: each batch writes W of them at the current count.
-std::size_t compact(const PairKernelData& D, std::size_t begin, std::size_t end, std::uint32_t* touching) {
+std::size_t compact(const PairKernelData& D, std::size_t begin, std::size_t end, std::uint32_t* touching,
+                    const PairGeometry& g) {
   const double* pos = &D.position[0].x;
   std::size_t count = 0, p = begin;
   for (; p + W <= end; p += W) {
     const vi a = load_index(D.i + p, 3), b = load_index(D.j + p, 3);
     const vi a1 = load_index(D.i + p, 1), b1 = load_index(D.j + p, 1);
     const V d = load3(pos, a, 0) - load3(pos, b, 0);
-    const vd sum_r = load(D.radius, a1, 0) + load(D.radius, b1, 0);
+    const vd ri = load(D.radius, a1, 0), rj = load(D.radius, b1, 0);
+    const vd sum_r = ri + rj;
     const unsigned touch = bits(~(dot(d, d) >= sum_r * sum_r));
     vi index;
     for (int l = 0; l < W; ++l) index[l] = static_cast<int>(p) + l;
 #if LIQUEFY_LANES == 4
     for (int l = 0; l < W; ++l) {
       touching[count] = static_cast<std::uint32_t>(index[l]);
+      g.dx[count] = d.x[l];
+      g.dy[count] = d.y[l];
+      g.dz[count] = d.z[l];
+      g.ri[count] = ri[l];
+      g.rj[count] = rj[l];
       count += (touch >> l) & 1u;
     }
 #else
+    const __mmask8 keep = static_cast<__mmask8>(touch);
+    // Whole registers stored at the count: entries past it are overwritten later.
+    const vd packed_d[5] = {_mm512_maskz_compress_pd(keep, d.x), _mm512_maskz_compress_pd(keep, d.y),
+                            _mm512_maskz_compress_pd(keep, d.z), _mm512_maskz_compress_pd(keep, ri),
+                            _mm512_maskz_compress_pd(keep, rj)};
+    std::memcpy(g.dx + count, &packed_d[0], sizeof(vd));
+    std::memcpy(g.dy + count, &packed_d[1], sizeof(vd));
+    std::memcpy(g.dz + count, &packed_d[2], sizeof(vd));
+    std::memcpy(g.ri + count, &packed_d[3], sizeof(vd));
+    std::memcpy(g.rj + count, &packed_d[4], sizeof(vd));
     // Compressed in a register and stored whole (W indices): a compressing store to memory
     // is microcoded on AMD.
     typedef int v16i __attribute__((vector_size(64)));
@@ -251,9 +272,15 @@ std::size_t compact(const PairKernelData& D, std::size_t begin, std::size_t end,
   }
   for (; p < end; ++p) {
     const V3 d = D.position[D.i[p]] - D.position[D.j[p]];
-    const double sum_r = D.radius[D.i[p]] + D.radius[D.j[p]];
+    const double ri = D.radius[D.i[p]], rj = D.radius[D.j[p]];
+    const double sum_r = ri + rj;
     const bool touches = !(dot(d, d) >= sum_r * sum_r);
     touching[count] = static_cast<std::uint32_t>(p);
+    g.dx[count] = d.x;
+    g.dy[count] = d.y;
+    g.dz[count] = d.z;
+    g.ri[count] = ri;
+    g.rj[count] = rj;
     count += touches ? 1 : 0;
     if (!touches && D.state[p] != 0) {
       D.history[p] = ContactHistory{};
@@ -266,7 +293,7 @@ std::size_t compact(const PairKernelData& D, std::size_t begin, std::size_t end,
 // Full batches, then the tail padded with the last pair (it computes and stores the same
 // values twice: all loads of a batch come before its stores).
 void run(const ContactLaw& law, double dt, const PairKernelData& D, const std::uint32_t* touching,
-         std::size_t count) {
+         std::size_t count, const PairGeometry& g) {
   std::size_t k = 0;
   for (; k + W <= count; k += W) {
     // The pair data does not stay in L2 from one step to the next (history and outputs of
@@ -279,12 +306,21 @@ void run(const ContactLaw& law, double dt, const PairKernelData& D, const std::u
         __builtin_prefetch(&D.angular_velocity[D.j[q]], 0);
         __builtin_prefetch(&D.velocity[D.j[q]], 0);
       }
-    batch(law, dt, D, touching + k);
+    batch(law, dt, D, touching + k, g, k);
   }
   if (k < count) {
+    // Padded with the last pair (it computes and stores the same values twice: all loads of
+    // a batch come before its stores); g has room for W entries past the count.
     std::uint32_t tail[W];
     for (int l = 0; l < W; ++l) tail[l] = touching[std::min(k + l, count - 1)];
-    batch(law, dt, D, tail);
+    for (std::size_t e = count; e < k + W; ++e) {
+      g.dx[e] = g.dx[count - 1];
+      g.dy[e] = g.dy[count - 1];
+      g.dz[e] = g.dz[count - 1];
+      g.ri[e] = g.ri[count - 1];
+      g.rj[e] = g.rj[count - 1];
+    }
+    batch(law, dt, D, tail, g, k);
   }
 }
 
