@@ -255,4 +255,31 @@ LIQUEFY_MIDPOINT(CyclicTriaxial_ToyouraSf,
                  cyclic_triaxial("toyoura", true, 293e3, 0.808, 114.2e3, 1e-5, 400000));
 LIQUEFY_MIDPOINT(CyclicDSS_OttawaReference, cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
 LIQUEFY_MIDPOINT(CyclicDSS_OttawaSf, cyclic_dss("ottawa-f65", true, 0.174, 40, 1e-5));
+
+// The same histories with the midpoint kernel at ε_s = 7e-3: within the accuracy bar on the
+// cyclic triaxials and the Sf DSS; on the reference DSS one reversal comes one increment early,
+// as under the default (path difference 2.15e-3 p0 against the default's 2.12e-3), and the
+// drained curve is 6.8e-5 off ε_s = 1e-4 (default 5.4e-5; docs/material.md).
+const IntegrationOptions kMidpointLoose{.substep_tolerance = 7e-3,
+                                        .kernel = PlasticKernel::midpoint};
+
+#define LIQUEFY_MIDPOINT_LOOSE(name, ...)            \
+  void name##_Midpoint7e3(benchmark::State& bench) { \
+    static const Workload workload = __VA_ARGS__;    \
+    replay(bench, workload, kMidpointLoose);         \
+  }                                                  \
+  BENCHMARK(name##_Midpoint7e3)->Unit(benchmark::kMillisecond)
+
+LIQUEFY_MIDPOINT_LOOSE(DrainedTriaxial_ToyouraDM04,
+                       drained_triaxial("toyoura-dm04", 100e3, 0.833, 1e-5, 0.25));
+LIQUEFY_MIDPOINT_LOOSE(UndrainedTriaxial_ToyouraDM04,
+                       undrained_triaxial("toyoura-dm04", false, 100e3, 0.833, 1e-5, 0.25));
+LIQUEFY_MIDPOINT_LOOSE(UndrainedTriaxial_ToyouraSf,
+                       undrained_triaxial("toyoura", true, 100e3, 0.833, 1e-5, 0.25));
+LIQUEFY_MIDPOINT_LOOSE(CyclicTriaxial_ToyouraDM04,
+                       cyclic_triaxial("toyoura-dm04", false, 293e3, 0.808, 114.2e3, 1e-5, 400000));
+LIQUEFY_MIDPOINT_LOOSE(CyclicTriaxial_ToyouraSf,
+                       cyclic_triaxial("toyoura", true, 293e3, 0.808, 114.2e3, 1e-5, 400000));
+LIQUEFY_MIDPOINT_LOOSE(CyclicDSS_OttawaReference, cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
+LIQUEFY_MIDPOINT_LOOSE(CyclicDSS_OttawaSf, cyclic_dss("ottawa-f65", true, 0.174, 40, 1e-5));
 }  // namespace

@@ -189,7 +189,7 @@ void report(const char* workload, double scale, const std::vector<Variant>& vari
                                            static_cast<double>(reference.marker)
                                      : std::nan("");
     std::printf(
-        "| %s | %.1f | %.2f | %ld | %ld | %ld (%d) | %+.2f %% | %.1e | %.1e | %ld | %.3f | "
+        "| %s | %.1f | %.2f | %ld | %ld | %ld (%d) | %+.2f %% | %.2e | %.2e | %ld | %.3f | "
         "%.3f | %.4f |\n",
         variants[v].label.c_str(), r.substeps_per_increment, r.cpu_us_per_increment, r.cap_hits,
         r.unreliable, r.marker, r.reversals_at_marker, 100.0 * marker_change,
@@ -243,6 +243,8 @@ int main(int argc, char** argv) {
       {"midpoint ε_s 3e-3", midpoint(3e-3)},
       // Same absolute tolerance below the floor as the default (ε_s p_floor = 3 Pa).
       {"midpoint ε_s 3e-3, floor 0.01 p_at", midpoint(3e-3, 0.01)},
+      {"midpoint ε_s 5e-3", midpoint(5e-3)},
+      {"midpoint ε_s 7e-3", midpoint(7e-3)},
       {"midpoint ε_s 1e-2", midpoint(1e-2)},
       {"midpoint ε_s 2e-2", midpoint(2e-2)},
       {"midpoint ε_s 5e-2", midpoint(5e-2)},

@@ -386,7 +386,9 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
   const double df_Ce_R = 2.0 * G * (B - C * tr_n3) - K * D * (alpha_n + constants.cone);
   const double denominator = df_Ce_R + K_p;
   if (!(denominator > kIllPosedRatio * (std::abs(K_p) + std::abs(df_Ce_R)))) return false;
-  double d_lambda = yield(constants, trial) / denominator;
+  // Newton from ΔL = 0: its first step is the linearisation at the midpoint with the exact
+  // derivative along the line (no separate evaluation of f at the trial).
+  double d_lambda = 0.0;
   bool converged = false;
   for (int iteration = 0; iteration < 20; ++iteration) {
     const double p_l = p_trial - d_lambda * pressure_rate;
@@ -432,9 +434,10 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
   if (p_new < p_min) {
     candidate.stress *= p_min / p_new;
     cut_off = true;
+    // Scaling σ at fixed α moves it off the surface: check, as the cutting plane's caller does.
+    if (!(std::abs(yield(constants, candidate)) <= yield_tolerance * p_min)) return false;
   }
-  if (!(std::abs(yield(constants, candidate)) <= yield_tolerance * tensor::mean(candidate.stress)))
-    return false;
+  // Otherwise σ and α are those of the last Newton iterate, where |f| ≤ 0.1 ε_f p.
   end = candidate;
   flags.cut_off = flags.cut_off || cut_off;
   return true;
