@@ -15,7 +15,6 @@ using namespace liquefy;
 using namespace liquefy::material;
 using namespace liquefy::material::testing;
 
-
 // Increments up to 1 % need ~10^4 sub-increments each at ε_s = 1e-3, so the 10^4-case run
 // uses ε_s = 0.1 (the integrator's halving and fall-backs are what is exercised) and a few
 // hundred cases run with the default options.
@@ -48,4 +47,18 @@ TEST(SanisandProperties, SmallRandomIncrementsNeverFail) {
 TEST(SanisandProperties, ObjectiveUnderRandomRotations) {
   check_objectivity(sanisand_from_table("toyoura"), 2000, 11);
   check_objectivity(sanisand_from_table("toyoura-dm04"), 2000, 12);
+}
+
+// The midpoint kernel under the same contract (f ≤ ε_f p, no NaN, p > 0, failure = start
+// state), at the ε_s it is benchmarked with and without sub-stepping (where its midpoint pass
+// meets the large rotations at which it hands the sub-increment back to the cutting plane).
+TEST(SanisandProperties, MidpointKernelRandomStatesAndIncrements) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65");
+  const RobustnessTally coarse = check_robustness(
+      params, 5000, 1e-2, 20261214, {.substep_tolerance = 0.1, .kernel = PlasticKernel::midpoint});
+  EXPECT_LE(coarse.failed, 5) << "ok " << coarse.ok << " unreliable " << coarse.unreliable;
+  const RobustnessTally small =
+      check_robustness(sanisand_from_table("toyoura-dm04"), 5000, 1e-4, 8,
+                       {.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint});
+  EXPECT_EQ(small.failed, 0) << "ok " << small.ok << " unreliable " << small.unreliable;
 }
