@@ -20,3 +20,12 @@ TEST(LongSanisandProperties, RandomStatesAndIncrementsMillion) {
 TEST(LongSanisandProperties, ObjectiveUnderRandomRotations200k) {
   check_objectivity(sanisand_from_table("toyoura"), 200000, 13);
 }
+
+// The same 10^6 cases with the midpoint kernel (docs/material.md, "Local error of a
+// sub-increment, and the midpoint kernel").
+TEST(LongSanisandProperties, MidpointKernelRandomStatesAndIncrementsMillion) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65");
+  const RobustnessTally tally = check_robustness(
+      params, 1000000, 1e-2, 99, {.substep_tolerance = 0.1, .kernel = PlasticKernel::midpoint});
+  EXPECT_LT(tally.failed, 1000) << "ok " << tally.ok << " unreliable " << tally.unreliable;
+}
