@@ -412,10 +412,16 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
   // worse on the cyclic DSS: docs/material.md.)
   if (!converged || !(d_lambda > 0.0)) return false;
 
+  // n·n evaluated with fused multiply-adds is symmetric only to round-off, and through the
+  // midpoint pass (unlike the cutting plane) a skew part of σ and α grows from sub-increment to
+  // sub-increment (1e-13 → 65 Pa over the 512 sub-increments of a random 1 % increment, where
+  // f then missed ε_f p): the updates are symmetrised.
   State candidate = trial;
-  candidate.stress -= d_lambda * shear_rate;
+  candidate.stress -= d_lambda * tensor::symmetrize(shear_rate);
   candidate.stress.diagonal().array() -= d_lambda * pressure_rate;
-  candidate.alpha += d_lambda * hardening_rate;
+  candidate.alpha += d_lambda * tensor::symmetrize(hardening_rate);
+  candidate.stress = tensor::symmetrize(candidate.stress);
+  candidate.alpha = tensor::symmetrize(candidate.alpha);
   const double plastic_volumetric = d_lambda * D;
   if (plastic_volumetric < 0.0) {
     const double decay = std::exp(params.c_z * plastic_volumetric);
