@@ -82,6 +82,37 @@ inline void store3(double* base, const std::uint32_t* index, std::size_t offset,
   store<stride>(base, index, offset + 2, v.z);
 }
 
+#if LIQUEFY_LANES == 8
+// The nine history components of eight pairs back into their records: an 8 x 8 transpose of
+// the first eight (three rounds of two-register shuffles) gives each pair's first eight
+// doubles in one register, stored whole; the ninth is stored alone. 24 shuffles and 16
+// stores instead of 72 lane extractions and stores.
+inline void store_histories(double* hist, const std::uint32_t* p, const vd (&r)[8], vd last) {
+  const vm lo1 = {0, 8, 2, 10, 4, 12, 6, 14}, hi1 = {1, 9, 3, 11, 5, 13, 7, 15};
+  const vm lo2 = {0, 1, 8, 9, 4, 5, 12, 13}, hi2 = {2, 3, 10, 11, 6, 7, 14, 15};
+  const vm lo4 = {0, 1, 2, 3, 8, 9, 10, 11}, hi4 = {4, 5, 6, 7, 12, 13, 14, 15};
+  vd u[8], v[8], t[8];
+  for (int k = 0; k < 8; k += 2) {
+    u[k] = __builtin_shuffle(r[k], r[k + 1], lo1);
+    u[k + 1] = __builtin_shuffle(r[k], r[k + 1], hi1);
+  }
+  for (int k : {0, 1, 4, 5}) {
+    v[k] = __builtin_shuffle(u[k], u[k + 2], lo2);
+    v[k + 2] = __builtin_shuffle(u[k], u[k + 2], hi2);
+  }
+  for (int k = 0; k < 4; ++k) {
+    t[k] = __builtin_shuffle(v[k], v[k + 4], lo4);
+    t[k + 4] = __builtin_shuffle(v[k], v[k + 4], hi4);
+  }
+  // t[l] is pair l's record: u pairs lanes (l, l+1), v lanes (l, l+2), t lanes (l, l+4).
+  for (int l = 0; l < 8; ++l) {
+    double* record = hist + std::size_t{p[l]} * 9;
+    std::memcpy(record, &t[l], sizeof(vd));
+    record[8] = last[l];
+  }
+}
+#endif
+
 // rotate_into_tangent_plane()
 inline void rotate_into_tangent_plane(V& xi, const V& n) {
   const vd before2 = dot(xi, xi);
@@ -181,9 +212,13 @@ inline void batch(const ContactLaw& law, double dt, const PairKernelData& D, con
     t_j = t_j - a_red * f_o;
   }
 
+#if LIQUEFY_LANES == 8
+  store_histories(hist, p, {hs.x, hs.y, hs.z, hr.x, hr.y, hr.z, ho.x, ho.y}, ho.z);
+#else
   store3<9>(hist, p, 0, hs);
   store3<9>(hist, p, 3, hr);
   store3<9>(hist, p, 6, ho);
+#endif
   store3<3>(&D.force_i[0].x, p, 0, force);
   store3<3>(&D.torque_i[0].x, p, 0, t_i);
   store3<3>(&D.torque_j[0].x, p, 0, t_j);
