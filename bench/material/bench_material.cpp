@@ -2,7 +2,8 @@
 // Each workload's strain-increment history is recorded once by a small driver (drained:
 // lateral stress held by Newton on the tangent; undrained: constant volume; cyclic: reversal
 // at the stress amplitude), then the timed loop replays it: one update per increment, from
-// the initial state, with the default IntegrationOptions (ε_s = 1e-3, ε_f = 1e-9).
+// the initial state, with the cutting plane at ε_s = 1e-3, floor 0.03 p_at, ε_f = 1e-9 set
+// explicitly (kCuttingPlane: the numbers must not move when the defaults do).
 // Counters: us_per_increment = CPU time of the replay / increments (the mean); median_us and
 // p90_us = quantiles of the per-increment wall time from a second pass with a steady clock
 // around each update (clock_us = the clock's own median cost, included in them).
@@ -29,6 +30,18 @@ struct Workload {
   std::vector<Sym3> increments;
 };
 
+/// The options every history is recorded with and the plain rows replay with: written out so
+/// that a change of the IntegrationOptions defaults does not change what is measured.
+const IntegrationOptions kCuttingPlane{.substep_tolerance = 1e-3,
+                                       .yield_tolerance = 1e-9,
+                                       .substep_floor_ratio = 0.03,
+                                       .kernel = PlasticKernel::cutting_plane};
+
+IntegrationOptions with_tangent(IntegrationOptions options) {
+  options.tangent = TangentKind::elastoplastic;
+  return options;
+}
+
 Sym3 axisymmetric(double axial, double lateral) {
   return tensor::from_components(lateral, lateral, axial, 0, 0, 0);
 }
@@ -39,7 +52,7 @@ Workload drained_triaxial(const char* preset, double p0, double e0, double d_axi
   Workload w{sanisand_from_table(preset, {}, {.sf = false}), {}, {}};
   w.start = sanisand_initial_state(w.params, p0 * Sym3::Identity(), e0);
   SanisandState state = w.start;
-  const IntegrationOptions options{.tangent = TangentKind::elastoplastic};
+  const IntegrationOptions options = with_tangent(kCuttingPlane);
   for (double axial = 0; axial < final_axial; axial += d_axial) {
     double lateral = -0.3 * d_axial;
     UpdateResult<SanisandState> r;
@@ -74,7 +87,7 @@ Workload cyclic_triaxial(const char* preset, bool sf, double p0, double e0, doub
   double direction = 1.0, axial = 0.0;
   for (int i = 0; i < max_increments && std::abs(axial) < 0.05; ++i) {
     const Sym3 d = direction * axisymmetric(d_axial, -0.5 * d_axial);
-    state = update(w.params, state, d, {}).state;
+    state = update(w.params, state, d, kCuttingPlane).state;
     axial += direction * d_axial;
     w.increments.push_back(d);
     const double q = state.stress(2, 2) - state.stress(0, 0);
@@ -95,7 +108,7 @@ Workload cyclic_dss(const char* preset, bool sf, double csr, int cycles, double 
   int reversals = 0;
   while (reversals < 2 * cycles && std::abs(gamma) < 0.1 && w.increments.size() < 2000000) {
     const Sym3 d = tensor::from_components(0, 0, 0, 0, 0, 0.5 * direction * d_gamma);
-    state = update(w.params, state, d, {}).state;
+    state = update(w.params, state, d, kCuttingPlane).state;
     gamma += direction * d_gamma;
     w.increments.push_back(d);
     if (direction * state.stress(0, 2) >= csr * sigma_v) {
@@ -141,7 +154,8 @@ PerIncrement per_increment_cost(const Workload& w, const IntegrationOptions& opt
   return {quantile(cost, 0.5), quantile(cost, 0.9), quantile(overhead, 0.5)};
 }
 
-void replay(benchmark::State& bench, const Workload& w, const IntegrationOptions& options = {}) {
+void replay(benchmark::State& bench, const Workload& w,
+            const IntegrationOptions& options = kCuttingPlane) {
   long long substeps = 0, iterations = 0;
   for (auto _ : bench) {
     SanisandState state = w.start;
@@ -191,17 +205,21 @@ LIQUEFY_WORKLOAD(CyclicTriaxial_ToyouraSf,
 LIQUEFY_WORKLOAD(CyclicDSS_OttawaReference, cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
 LIQUEFY_WORKLOAD(CyclicDSS_OttawaSf, cyclic_dss("ottawa-f65", true, 0.174, 40, 1e-5));
 
+const IntegrationOptions kLoose{.substep_tolerance = 1e-2,
+                                .yield_tolerance = 1e-9,
+                                .substep_floor_ratio = 0.03,
+                                .kernel = PlasticKernel::cutting_plane};
 // The same histories with ε_s = 1e-2 (drained-curve error 1e-3 instead of 5e-5 against
 // ε_s = 1e-4, see docs/material.md): the cost is dominated by the number of sub-increments.
 void DrainedTriaxial_ToyouraDM04_eps_s_1e2(benchmark::State& bench) {
   static const Workload workload = drained_triaxial("toyoura-dm04", 100e3, 0.833, 1e-5, 0.25);
-  replay(bench, workload, {.substep_tolerance = 1e-2});
+  replay(bench, workload, kLoose);
 }
 BENCHMARK(DrainedTriaxial_ToyouraDM04_eps_s_1e2)->Unit(benchmark::kMillisecond);
 void CyclicTriaxial_ToyouraDM04_eps_s_1e2(benchmark::State& bench) {
   static const Workload workload =
       cyclic_triaxial("toyoura-dm04", false, 293e3, 0.808, 114.2e3, 1e-5, 400000);
-  replay(bench, workload, {.substep_tolerance = 1e-2});
+  replay(bench, workload, kLoose);
 }
 BENCHMARK(CyclicTriaxial_ToyouraDM04_eps_s_1e2)->Unit(benchmark::kMillisecond);
 
@@ -209,7 +227,12 @@ BENCHMARK(CyclicTriaxial_ToyouraDM04_eps_s_1e2)->Unit(benchmark::kMillisecond);
 // tolerance 1e-7, the loosest that is as accurate as the pressure rule on all the cyclic
 // workloads (docs/material.md, "Error-controlled sub-stepping"). The 40-cycle Sf DSS is left
 // out: at ≈ 20 times the pressure rule's sub-steps one repetition would take minutes.
-const IntegrationOptions kErrorControlled{.substepping = SubsteppingRule::error_controlled};
+const IntegrationOptions kErrorControlled{.substep_tolerance = 1e-3,
+                                          .yield_tolerance = 1e-9,
+                                          .substep_floor_ratio = 0.03,
+                                          .substepping = SubsteppingRule::error_controlled,
+                                          .error_tolerance = 1e-7,
+                                          .kernel = PlasticKernel::cutting_plane};
 
 #define LIQUEFY_ERROR_CONTROLLED(name, ...)              \
   void name##_ErrorControlled(benchmark::State& bench) { \
@@ -234,7 +257,10 @@ LIQUEFY_ERROR_CONTROLLED(CyclicDSS_OttawaReference,
 // The same histories with the midpoint kernel at ε_s = 3e-3 (docs/material.md, "Midpoint
 // kernel"): the loosest ε_s at which it is at least as accurate as the default on all four
 // cyclic workloads of substep_study.
-const IntegrationOptions kMidpoint{.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint};
+const IntegrationOptions kMidpoint{.substep_tolerance = 3e-3,
+                                   .yield_tolerance = 1e-9,
+                                   .substep_floor_ratio = 0.03,
+                                   .kernel = PlasticKernel::midpoint};
 
 #define LIQUEFY_MIDPOINT(name, ...)               \
   void name##_Midpoint(benchmark::State& bench) { \
@@ -261,6 +287,8 @@ LIQUEFY_MIDPOINT(CyclicDSS_OttawaSf, cyclic_dss("ottawa-f65", true, 0.174, 40, 1
 // as under the default (path difference 2.15e-3 p0 against the default's 2.12e-3), and the
 // drained curve is 6.8e-5 off ε_s = 1e-4 (default 5.4e-5; docs/material.md).
 const IntegrationOptions kMidpointLoose{.substep_tolerance = 7e-3,
+                                        .yield_tolerance = 1e-9,
+                                        .substep_floor_ratio = 0.03,
                                         .kernel = PlasticKernel::midpoint};
 
 #define LIQUEFY_MIDPOINT_LOOSE(name, ...)            \

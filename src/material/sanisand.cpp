@@ -1,6 +1,7 @@
 #include "material/sanisand.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -68,6 +69,9 @@ double sf_factor(const SanisandParams& params, double p, double l) {
   if (!params.sf) return 1.0;
   const double p_r = p / params.p_th;
   const double base = 1.0 - macaulay(1.0 - p_r);
+  // At p ≥ p_th (most of every cyclic path) the base is exactly 1, and pow(1, y) is exactly 1
+  // for every y: skipping the libm call there leaves every result bitwise unchanged.
+  if (base == 1.0) return 1.0 + params.f_l;
   return std::pow(base, params.x * l) + params.f_l;
 }
 
@@ -156,6 +160,15 @@ SanisandConstants::SanisandConstants(const SanisandParams& model)
       lode_ratio((1.0 - model.c) / model.c),
       cone(kSqrt2over3 * model.m) {}
 
+double SanisandConstants::cyclic_pressure_factor(double p_in) const {
+  const auto bits = std::bit_cast<std::uint64_t>(p_in);
+  if (bits != cached_p_in_bits_) {
+    cached_p_cyc_ = material::cyclic_pressure_factor(*params, p_in);
+    cached_p_in_bits_ = bits;
+  }
+  return cached_p_cyc_;
+}
+
 namespace {
 /// (2.97 − e)² / (1 + e): the void-ratio part of G / (G0 sqrt(p_at) sqrt(p)).
 double void_ratio_stiffness(double void_ratio) {
@@ -206,8 +219,12 @@ bool SanisandTraits::elastic_predictor(const Params& constants, State& state, co
   const double diagonal_shift = p1 - p0 - shear_step * volumetric / 3.0;
   state.stress += shear_step * d_strain;
   state.stress.diagonal().array() += diagonal_shift;
-  state.void_ratio = (1.0 + state.void_ratio) * std::exp(-volumetric) - 1.0;
-  if (params.sf && params.c_r > 0.0) {
+  // Constant-volume paths (undrained triaxial, DSS) have Δεv = 0 exactly: exp(−0) is exactly 1,
+  // so skipping the two libm calls there changes no bit of e or l.
+  const bool volume_changes = volumetric != 0.0;
+  state.void_ratio =
+      (1.0 + state.void_ratio) * (volume_changes ? std::exp(-volumetric) : 1.0) - 1.0;
+  if (volume_changes && params.sf && params.c_r > 0.0) {
     // dl = −c_r l |dεv| integrated exactly: l decays, never below 0.
     state.liquefaction_factor *= std::exp(-params.c_r * std::abs(volumetric));
   }
@@ -315,7 +332,7 @@ bool SanisandTraits::plastic_correction(const Params& constants, State& state, d
   if (params.sf && d_lambda > 0.0 && p < params.p_th) {
     // dl = <L> p_cyc c_l <1 − p_r> (1 − l)^n_l  (zero at p ≥ p_th)
     const double rate =
-        cyclic_pressure_factor(params, state.p_in) * params.c_l * (1.0 - p / params.p_th);
+        constants.cyclic_pressure_factor(state.p_in) * params.c_l * (1.0 - p / params.p_th);
     state.liquefaction_factor =
         grow_liquefaction_factor(state.liquefaction_factor, rate, params.n_l, d_lambda);
   }
@@ -430,7 +447,7 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
   candidate.eq_plastic_strain += d_lambda * kSqrt2over3 * tensor::norm(R_dev);
   if (params.sf && p < params.p_th) {
     const double rate =
-        cyclic_pressure_factor(params, candidate.p_in) * params.c_l * (1.0 - p / params.p_th);
+        constants.cyclic_pressure_factor(candidate.p_in) * params.c_l * (1.0 - p / params.p_th);
     candidate.liquefaction_factor =
         grow_liquefaction_factor(candidate.liquefaction_factor, rate, params.n_l, d_lambda);
   }

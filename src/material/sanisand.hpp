@@ -7,6 +7,7 @@
 // With `sf == false` the model is exactly the reference model (h0 = h0', A0 = A0', l unused).
 // The formulas are the small functions below; the integration lives in integrator.hpp.
 
+#include <cstdint>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -133,6 +134,14 @@ struct SanisandConstants {
   double b0_factor;      ///< G0 h0' sqrt(p_at): b0 = b0_factor φ (1 − c_h e) / sqrt(p)
   double lode_ratio;     ///< (1 − c) / c
   double cone;           ///< sqrt(2/3) m
+  /// p_cyc = (p_in / p_inr)^a for the p_in it was computed at (bit pattern): p_in changes only
+  /// at a load reversal, while both passes of every liquefying sub-increment need p_cyc. The
+  /// cache lives as long as one update call (the constants are built per call).
+  double cyclic_pressure_factor(double p_in) const;
+
+ private:
+  mutable std::uint64_t cached_p_in_bits_ = ~std::uint64_t{0};  // a NaN no state carries
+  mutable double cached_p_cyc_ = 1.0;
 };
 
 /// The integration traits of SANISAND (see integrator.hpp).
