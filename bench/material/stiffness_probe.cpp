@@ -175,7 +175,12 @@ void triaxial(int every, const IntegrationOptions& options, PlasticKernel kernel
 
 int main(int argc, char** argv) {
   int every = 7;
-  IntegrationOptions options;
+  // The path and the 64-step reference use the cutting plane at the rule of the former
+  // default (ε_s 1e-3, floor 0.03 p_at) whatever the library's default, so the tables in
+  // docs/material.md stay reproducible; --eps-s and --kernel change the probed rule and kernel.
+  IntegrationOptions options{.substep_tolerance = 1e-3,
+                             .substep_floor_ratio = 0.03,
+                             .kernel = PlasticKernel::cutting_plane};
   PlasticKernel kernel = PlasticKernel::cutting_plane;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--every") == 0 && i + 1 < argc) every = std::atoi(argv[++i]);

@@ -151,8 +151,28 @@ double path_difference(const Run& a, const Run& b, long until, double scale) {
   return worst;
 }
 
-IntegrationOptions controlled(double tolerance) {
+// Rows name every option they depend on: the library's default (midpoint kernel, ε_s 3e-3, floor
+// 0.01 p_at) is itself one of the rows, and the study's reference is the cutting plane.
+IntegrationOptions cutting_plane(double substep_tolerance, double floor_ratio) {
   IntegrationOptions options;
+  options.kernel = PlasticKernel::cutting_plane;
+  options.substep_tolerance = substep_tolerance;
+  options.substep_floor_ratio = floor_ratio;
+  return options;
+}
+
+IntegrationOptions with_yield_tolerance(IntegrationOptions options, double yield_tolerance) {
+  options.yield_tolerance = yield_tolerance;
+  return options;
+}
+
+IntegrationOptions with_cap(IntegrationOptions options, int max_substeps) {
+  options.max_substeps = max_substeps;
+  return options;
+}
+
+IntegrationOptions controlled(double tolerance) {
+  IntegrationOptions options = cutting_plane(1e-3, 0.03);
   options.substepping = SubsteppingRule::error_controlled;
   options.error_tolerance = tolerance;
   return options;
@@ -217,19 +237,19 @@ int main(int argc, char** argv) {
   }
   // Every variant but the floors sets the floor to 0: the reference is the spec's plain rule.
   std::vector<Variant> variants = {
-      {"plain rule (ε_s 1e-3, no floor)", {.substep_floor_ratio = 0.0}},
-      {"ε_s 1e-4", {.substep_tolerance = 1e-4, .substep_floor_ratio = 0.0}},
+      {"plain rule (ε_s 1e-3, no floor)", cutting_plane(1e-3, 0.0)},
+      {"ε_s 1e-4", cutting_plane(1e-4, 0.0)},
       // Not a sub-stepping change: shows how far a 1e-10 perturbation alone carries the path.
-      {"plain, ε_f 1e-10 (noise floor)", {.yield_tolerance = 1e-10, .substep_floor_ratio = 0.0}},
-      {"ε_s 3e-3", {.substep_tolerance = 3e-3, .substep_floor_ratio = 0.0}},
-      {"ε_s 1e-2", {.substep_tolerance = 1e-2, .substep_floor_ratio = 0.0}},
-      {"cap k ≤ 16", {.max_substeps = 16, .substep_floor_ratio = 0.0}},
-      {"cap k ≤ 32", {.max_substeps = 32, .substep_floor_ratio = 0.0}},
-      {"cap k ≤ 64", {.max_substeps = 64, .substep_floor_ratio = 0.0}},
-      {"cap k ≤ 128", {.max_substeps = 128, .substep_floor_ratio = 0.0}},
-      {"floor 0.01 p_at", {.substep_floor_ratio = 0.01}},
-      {"floor 0.03 p_at (default)", {.substep_floor_ratio = 0.03}},
-      {"floor 0.1 p_at", {.substep_floor_ratio = 0.1}},
+      {"plain, ε_f 1e-10 (noise floor)", with_yield_tolerance(cutting_plane(1e-3, 0.0), 1e-10)},
+      {"ε_s 3e-3", cutting_plane(3e-3, 0.0)},
+      {"ε_s 1e-2", cutting_plane(1e-2, 0.0)},
+      {"cap k ≤ 16", with_cap(cutting_plane(1e-3, 0.0), 16)},
+      {"cap k ≤ 32", with_cap(cutting_plane(1e-3, 0.0), 32)},
+      {"cap k ≤ 64", with_cap(cutting_plane(1e-3, 0.0), 64)},
+      {"cap k ≤ 128", with_cap(cutting_plane(1e-3, 0.0), 128)},
+      {"floor 0.01 p_at", cutting_plane(1e-3, 0.01)},
+      {"floor 0.03 p_at (former default)", cutting_plane(1e-3, 0.03)},
+      {"floor 0.1 p_at", cutting_plane(1e-3, 0.1)},
       // Step doubling (floor 0.03 p_at as the error's absolute scale, as in the default).
       {"error-controlled tol 1e-4", controlled(1e-4)},
       {"error-controlled tol 1e-5", controlled(1e-5)},
@@ -242,7 +262,7 @@ int main(int argc, char** argv) {
       {"midpoint ε_s 1e-3", midpoint(1e-3)},
       {"midpoint ε_s 3e-3", midpoint(3e-3)},
       // Same absolute tolerance below the floor as the default (ε_s p_floor = 3 Pa).
-      {"midpoint ε_s 3e-3, floor 0.01 p_at", midpoint(3e-3, 0.01)},
+      {"midpoint ε_s 3e-3, floor 0.01 p_at (default)", midpoint(3e-3, 0.01)},
       {"midpoint ε_s 5e-3", midpoint(5e-3)},
       {"midpoint ε_s 7e-3", midpoint(7e-3)},
       {"midpoint ε_s 1e-2", midpoint(1e-2)},

@@ -347,7 +347,10 @@ LabCase read_lab_case(io::TableReader& root) {
                         ? material::SubsteppingRule::error_controlled
                         : material::SubsteppingRule::pressure_rule;
     o.error_tolerance = integration->real("error_tolerance", io::Range::positive(), o.error_tolerance);
-    o.kernel = integration->choice("kernel", {"cutting_plane", "midpoint"}, "cutting_plane") == "midpoint"
+    // The default follows IntegrationOptions, so a case without the key gets the library's.
+    const bool midpoint_default = o.kernel == material::PlasticKernel::midpoint;
+    o.kernel = integration->choice("kernel", {"cutting_plane", "midpoint"},
+                                   midpoint_default ? "midpoint" : "cutting_plane") == "midpoint"
                    ? material::PlasticKernel::midpoint
                    : material::PlasticKernel::cutting_plane;
     integration->finish();

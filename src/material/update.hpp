@@ -44,15 +44,19 @@ enum class PlasticKernel : std::uint8_t {
 
 /// Integration controls shared by all models (spec 01, "Integration algorithm").
 struct IntegrationOptions {
-  double substep_tolerance = 1e-3;  ///< ε_s: |Δσ_trial| ≤ ε_s p per sub-increment (inf disables)
+  /// ε_s: |Δσ_trial| ≤ ε_s p per sub-increment (inf disables). 3e-3 with the midpoint kernel
+  /// is more accurate than the cutting plane at 1e-3 on every workload of the study, with ~2–3
+  /// times fewer sub-increments (docs/material.md, "Local error of a sub-increment").
+  double substep_tolerance = 3e-3;
   double yield_tolerance = 1e-9;   ///< ε_f: |f|/p accepted by the cutting-plane return
   double low_stress_ratio = 1e-4;  ///< ε_m: p_min = ε_m p_at
   int max_substeps = 65536;        ///< cap on pressure-dependent sub-stepping
   /// Pressure floor of the sub-stepping rule as a ratio of p_at: |Δσ_trial| ≤ ε_s max(p, floor).
-  /// Under the spec's plain rule (0) k grows like 1/sqrt(p) near the apex; the default 0.03
-  /// (≈ 3 kPa) caps that growth with results converged on the cyclic workloads (study and
-  /// numbers in docs/material.md, "Sub-stepping near the apex").
-  double substep_floor_ratio = 0.03;
+  /// Under the spec's plain rule (0) k grows like 1/sqrt(p) near the apex; the floor caps that
+  /// growth (docs/material.md, "Sub-stepping near the apex"). The default 0.01 (≈ 1 kPa) keeps
+  /// the absolute tolerance below it, ε_s p_floor ≈ 3 Pa, that of the former default (ε_s 1e-3,
+  /// floor 0.03): with 0.03 at ε_s 3e-3 the post-liquefaction path was 3.6 times less accurate.
+  double substep_floor_ratio = 0.01;
   int max_iterations = 50;  ///< cutting-plane iterations before halving
   TangentKind tangent = TangentKind::none;
   SubsteppingRule substepping = SubsteppingRule::pressure_rule;
@@ -61,7 +65,7 @@ struct IntegrationOptions {
   /// go below 1/max_substeps of the increment: there the error is accepted and the status is
   /// `unreliable` (substep_cap_hit).
   double error_tolerance = 1e-7;
-  PlasticKernel kernel = PlasticKernel::cutting_plane;
+  PlasticKernel kernel = PlasticKernel::midpoint;
 };
 
 struct UpdateInfo {

@@ -1,11 +1,11 @@
 // Case files → tests, the results contract, bad input naming its key, sweep determinism.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <unistd.h>
 
 #include "core/error.hpp"
 #include "lab/case.hpp"
@@ -65,8 +65,8 @@ Error input_failure(const std::string& text, const std::vector<std::string>& ove
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("liquefy_test_lab_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("liquefy_test_lab_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
@@ -97,6 +97,28 @@ stop = { ru = 0.9 }
   EXPECT_DOUBLE_EQ(*s.reverse_low, -20e3);
   EXPECT_DOUBLE_EQ(*s.stop.ru, 0.9);
   EXPECT_EQ(s.max_cycles, 4);
+}
+
+// Keys left out of [integration] take the library's defaults (IntegrationOptions{}), not values
+// of the reader's own; the former default stays reachable by its keys.
+TEST(LabCase, IntegrationDefaultsFollowTheLibrary) {
+  const material::IntegrationOptions library{};
+  for (const std::string& table :
+       {std::string(), std::string("[integration]\nmax_substeps = 1024\n")}) {
+    const LabCase c = parse(kDss + table);
+    EXPECT_EQ(c.test.integration.kernel, library.kernel) << table;
+    EXPECT_EQ(c.test.integration.substep_tolerance, library.substep_tolerance) << table;
+    EXPECT_EQ(c.test.integration.substep_floor_ratio, library.substep_floor_ratio) << table;
+  }
+  const LabCase former = parse(kDss + R"(
+[integration]
+kernel = "cutting_plane"
+substep_tolerance = 1e-3
+substep_floor_ratio = 0.03
+)");
+  EXPECT_EQ(former.test.integration.kernel, material::PlasticKernel::cutting_plane);
+  EXPECT_EQ(former.test.integration.substep_tolerance, 1e-3);
+  EXPECT_EQ(former.test.integration.substep_floor_ratio, 0.03);
 }
 
 TEST(LabCase, RelativeDensityUsesThePresetVoidRatioBounds) {
@@ -177,9 +199,9 @@ max_cycles = 2
   ASSERT_TRUE(fs::exists(dir / "results.csv"));
   const std::string csv = read(dir / "results.csv");
   const std::string header = csv.substr(0, csv.find('\n'));
-  for (const char* column : {"step", "stage", "cycle", "eps_xx", "gamma_xz", "sig_xx_kpa",
-                             "tau_xz_kpa", "p_kpa", "q_kpa", "eps_a", "eps_v", "eps_q",
-                             "void_ratio", "psi", "ru", "l", "substeps"}) {
+  for (const char* column :
+       {"step", "stage", "cycle", "eps_xx", "gamma_xz", "sig_xx_kpa", "tau_xz_kpa", "p_kpa",
+        "q_kpa", "eps_a", "eps_v", "eps_q", "void_ratio", "psi", "ru", "l", "substeps"}) {
     EXPECT_NE(header.find(column), std::string::npos) << column;
   }
   const auto metrics = nlohmann::json::parse(read(dir / "metrics.json"));
@@ -225,7 +247,8 @@ TEST(LabCase, SweepIsIndependentOfTheThreadCount) {
   ASSERT_EQ(axes.size(), 2u);
   EXPECT_EQ(axes[0].key, "material.sf");
   EXPECT_EQ(sweep_members(axes).size(), 4u);
-  EXPECT_EQ(sweep_members(axes)[1], (std::vector<std::string>{"material.sf=false", "stage.0.csr=0.3"}));
+  EXPECT_EQ(sweep_members(axes)[1],
+            (std::vector<std::string>{"material.sf=false", "stage.0.csr=0.3"}));
   const fs::path one = fresh_dir("sweep1");
   const fs::path two = fresh_dir("sweep2");
   const auto a = run_sweep(file, axes, one, {.threads = 1});

@@ -44,6 +44,8 @@ TEST(SanisandNoAllocation, UpdatesDoNotAllocate) {
     for (int i = 0; i < 50; ++i) step = drained_step(model, step, 1e-4, 100e3);
     const IntegrationOptions midpoint{.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint};
     for (int i = 0; i < 50; ++i) step = drained_step(model, step, 1e-4, 100e3, midpoint);
+    const IntegrationOptions cutting_plane{.kernel = PlasticKernel::cutting_plane};
+    for (int i = 0; i < 50; ++i) step = drained_step(model, step, 1e-4, 100e3, cutting_plane);
     (void)drift_correct(model, step.state, {});
     const long after = g_allocations.load();
     EXPECT_EQ(after - before, 0) << preset;

@@ -17,11 +17,27 @@ using namespace liquefy::material::testing;
 namespace {
 constexpr double kNoSubstepping = std::numeric_limits<double>::infinity();
 
+/// The former default (cutting plane, ε_s = 1e-3, floor 0.03 p_at), named so that the tests
+/// that guard the cutting plane do not follow the library's default.
+constexpr IntegrationOptions kCuttingPlane{
+    .substep_tolerance = 1e-3, .substep_floor_ratio = 0.03, .kernel = PlasticKernel::cutting_plane};
+
+/// The cutting plane at another ε_s (floor 0.03 p_at, as in the studies).
+IntegrationOptions cutting_plane(double substep_tolerance) {
+  IntegrationOptions options = kCuttingPlane;
+  options.substep_tolerance = substep_tolerance;
+  return options;
+}
+
+/// The current default, spelled out: the guards below check these values, not `{}`.
+constexpr IntegrationOptions kMidpointDefault{
+    .substep_tolerance = 3e-3, .substep_floor_ratio = 0.01, .kernel = PlasticKernel::midpoint};
+
 /// Stress after one axisymmetric increment (Δε_a axial, Δε_r radial) from `start`.
 Sym3 one_increment(const SanisandParams& params, const SanisandState& start, double d_axial,
                    double d_radial, double substep_tolerance) {
   const Sym3 d_eps = tensor::from_components(d_radial, d_radial, d_axial, 0, 0, 0);
-  const auto result = update(params, start, d_eps, {.substep_tolerance = substep_tolerance});
+  const auto result = update(params, start, d_eps, cutting_plane(substep_tolerance));
   EXPECT_NE(result.info.status, Status::failed);
   return result.state.stress;
 }
@@ -35,7 +51,9 @@ Sym3 reference_increment(const SanisandParams& params, const SanisandState& star
   SanisandState state = start;
   for (int i = 0; i < pieces; ++i) {
     state = update(params, state, d_eps,
-                   {.substep_tolerance = kNoSubstepping, .yield_tolerance = 1e-12})
+                   {.substep_tolerance = kNoSubstepping,
+                    .yield_tolerance = 1e-12,
+                    .kernel = PlasticKernel::cutting_plane})
                 .state;
   }
   return state.stress;
@@ -120,8 +138,9 @@ TEST(SanisandAccuracy, IsoErrorMapWithinOnePercentUpTo1e4) {
 TEST(SanisandAccuracy, IsoErrorMapErrorControlled) {
   const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
   const SanisandState start = sanisand_initial_state(params, isotropic(100e3), 0.555);
-  const GridErrors rule = grid_errors(params, start, {});
-  const IntegrationOptions controlled{.substepping = SubsteppingRule::error_controlled};
+  const GridErrors rule = grid_errors(params, start, kCuttingPlane);
+  IntegrationOptions controlled = kCuttingPlane;
+  controlled.substepping = SubsteppingRule::error_controlled;
   const GridErrors fine = grid_errors(params, start, controlled);
   IntegrationOptions loose = controlled;
   loose.error_tolerance = 1e-2;
@@ -149,7 +168,7 @@ TEST(SanisandAccuracy, DrainedCurveConvergesInSubstepTolerance) {
     std::vector<double> q;
     TriaxialStep step{initial_state(model, isotropic(200e3), 0.555), {}, 0, 0};
     for (int i = 0; i < 1000; ++i) {
-      step = drained_step(model, step, 1e-4, 200e3, {.substep_tolerance = tolerance});
+      step = drained_step(model, step, 1e-4, 200e3, cutting_plane(tolerance));
       EXPECT_NE(step.info.status, Status::failed);
       q.push_back(q_of(step.state));
     }
@@ -207,13 +226,15 @@ DssRun cyclic_dss_to_3_percent(const IntegrationOptions& options) {
 }
 }  // namespace
 
-// The default pressure floor of the sub-stepping rule (0.03 p_at) against the spec's plain
+// The pressure floor 0.03 p_at of the cutting plane's sub-stepping rule against the spec's plain
 // rule on the Sf cyclic DSS that drives p to a few kPa: same increment at |γ| = 3 %, stress
 // path within 1e-4 p0 (the plain rule's own error against ε_s = 1e-4 is 5e-3 p0 here), and
 // fewer sub-increments. Documented study: docs/material.md, "Sub-stepping near the apex".
 TEST(SanisandAccuracy, SubstepFloorMatchesPlainRuleOnCyclicDss) {
-  const DssRun floored = cyclic_dss_to_3_percent({});
-  const DssRun plain = cyclic_dss_to_3_percent({.substep_floor_ratio = 0.0});
+  const DssRun floored = cyclic_dss_to_3_percent(kCuttingPlane);
+  IntegrationOptions plain_rule = kCuttingPlane;
+  plain_rule.substep_floor_ratio = 0.0;
+  const DssRun plain = cyclic_dss_to_3_percent(plain_rule);
   ASSERT_GT(plain.increments_to_3_percent, 0);
   EXPECT_EQ(floored.increments_to_3_percent, plain.increments_to_3_percent);
   double worst = 0.0;
@@ -232,17 +253,59 @@ TEST(SanisandAccuracy, SubstepFloorMatchesPlainRuleOnCyclicDss) {
   EXPECT_LT(floored.substeps, plain.substeps);
 }
 
-// The midpoint kernel on the iso-error grid: δ < 1 % for |Δε| ≤ 1e-4 at the ε_s = 3e-3 it is
-// benchmarked with; at the default ε_s δ < 1 % up to 1e-3 and at least as accurate as the
-// cutting plane for |Δε| ≤ 1e-4. (At ε_s = 3e-3 and |Δε| = 1e-3 the worst point, 2e-2, is
+// The same guard for the default (midpoint, ε_s 3e-3, floor 0.01 p_at), against the cutting
+// plane at ε_s = 1e-4 without a floor (the study's reference): same increment at |γ| = 3 %
+// (the former default is 2 increments off), path within 1e-4 p0 and closer than the former
+// default's, with fewer sub-increments than it. docs/material.md, "Local error of a
+// sub-increment".
+TEST(SanisandAccuracy, DefaultMatchesAccurateReferenceOnCyclicDss) {
+  IntegrationOptions accurate = cutting_plane(1e-4);
+  accurate.substep_floor_ratio = 0.0;
+  const DssRun reference = cyclic_dss_to_3_percent(accurate);
+  const DssRun chosen = cyclic_dss_to_3_percent(kMidpointDefault);
+  const DssRun former = cyclic_dss_to_3_percent(kCuttingPlane);
+  ASSERT_GT(reference.increments_to_3_percent, 0);
+  auto worst = [&](const DssRun& run) {
+    double w = 0.0;
+    for (std::size_t i = 0; i < std::min(run.p.size(), reference.p.size()); ++i) {
+      w = std::max(
+          {w, std::abs(run.p[i] - reference.p[i]), std::abs(run.tau[i] - reference.tau[i])});
+    }
+    return w / 102e3;
+  };
+  const double chosen_error = worst(chosen), former_error = worst(former);
+  std::printf(
+      "DSS Sf to |gamma| 3 %% vs cutting plane eps_s 1e-4: increments %ld (reference %ld, "
+      "former default %ld); path %.2e p0 (former default %.2e); sub-steps %ld (former %ld)\n",
+      chosen.increments_to_3_percent, reference.increments_to_3_percent,
+      former.increments_to_3_percent, chosen_error, former_error, chosen.substeps, former.substeps);
+  EXPECT_EQ(chosen.increments_to_3_percent, reference.increments_to_3_percent);
+  EXPECT_LT(chosen_error, 1e-4);
+  EXPECT_LT(chosen_error, former_error);
+  EXPECT_LT(chosen.substeps, former.substeps);
+}
+
+// The library's default is the combination the guards in this file check.
+TEST(SanisandAccuracy, DefaultIsTheMidpointKernelAt3e3) {
+  const IntegrationOptions defaults{};
+  EXPECT_EQ(defaults.kernel, kMidpointDefault.kernel);
+  EXPECT_EQ(defaults.substep_tolerance, kMidpointDefault.substep_tolerance);
+  EXPECT_EQ(defaults.substep_floor_ratio, kMidpointDefault.substep_floor_ratio);
+}
+
+// The midpoint kernel on the iso-error grid: at the default (ε_s = 3e-3) δ < 1 % for
+// |Δε| ≤ 1e-4 and at least as accurate there as the former default (cutting plane at 1e-3);
+// at ε_s = 1e-3 δ < 1 % up to 1e-3 and at least as accurate as the cutting plane for
+// |Δε| ≤ 1e-4. (At ε_s = 3e-3 and |Δε| = 1e-3 the worst point, 2e-2, is
 // (1e-4, −1e-3), where p reaches the low-stress cut-off and the status is `unreliable`.)
 TEST(SanisandAccuracy, IsoErrorMapMidpointKernel) {
   const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
   const SanisandState start = sanisand_initial_state(params, isotropic(100e3), 0.555);
-  const GridErrors rule = grid_errors(params, start, {});
-  const GridErrors same_rule = grid_errors(params, start, {.kernel = PlasticKernel::midpoint});
-  const GridErrors loose =
-      grid_errors(params, start, {.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint});
+  const GridErrors rule = grid_errors(params, start, kCuttingPlane);
+  IntegrationOptions midpoint_1e3 = kMidpointDefault;
+  midpoint_1e3.substep_tolerance = 1e-3;
+  const GridErrors same_rule = grid_errors(params, start, midpoint_1e3);
+  const GridErrors loose = grid_errors(params, start, kMidpointDefault);
   std::printf(
       "iso-error worst delta |de|<=1e-4 / =1e-3 (sub-steps over the grid): cutting plane "
       "%.2e / %.2e (%ld); midpoint eps_s 1e-3 %.2e / %.2e (%ld), 3e-3 %.2e / %.2e (%ld) at "
@@ -254,6 +317,7 @@ TEST(SanisandAccuracy, IsoErrorMapMidpointKernel) {
   EXPECT_LT(loose.worst_small, 0.01);
   EXPECT_LT(same_rule.worst_large, 0.01);
   EXPECT_LE(same_rule.worst_small, rule.worst_small);
+  EXPECT_LE(loose.worst_small, rule.worst_small);
 }
 
 namespace {
@@ -264,7 +328,8 @@ SanisandState sheared_state(const SanisandParams& params) {
   SanisandState state =
       sanisand_initial_state(params, tensor::from_components(51e3, 51e3, 102e3, 0, 0, 0), 0.5836);
   for (int i = 0; i < 2000; ++i)
-    state = update(params, state, tensor::from_components(0, 0, 0, 0, 0, 0.5e-5), {}).state;
+    state =
+        update(params, state, tensor::from_components(0, 0, 0, 0, 0, 0.5e-5), kCuttingPlane).state;
   return state;
 }
 
@@ -276,7 +341,9 @@ double shear_step_error(const SanisandParams& params, const SanisandState& start
   const auto coarse = update(params, start, d, one);
   EXPECT_TRUE(coarse.info.plastic);
   SanisandState fine = start;
-  const IntegrationOptions reference{.substep_tolerance = kNoSubstepping, .yield_tolerance = 1e-12};
+  const IntegrationOptions reference{.substep_tolerance = kNoSubstepping,
+                                     .yield_tolerance = 1e-12,
+                                     .kernel = PlasticKernel::cutting_plane};
   for (int i = 0; i < 4096; ++i) fine = update(params, fine, d / 4096.0, reference).state;
   return tensor::norm(coarse.state.stress - fine.stress) / tensor::mean(fine.stress);
 }
@@ -285,7 +352,7 @@ double shear_step_error(const SanisandParams& params, const SanisandState& start
 // Why the kernel exists (docs/material.md, "Local error of a sub-increment"): in simple shear
 // the cutting plane's local error is first order in the rotation of n (≈ h²), the midpoint's
 // one order higher. Halving the sub-increment divides the former by ≈ 4 and the latter by more,
-// and at the sub-increment size of the default rule the midpoint error is far smaller.
+// and at the sub-increment size of the cutting plane's ε_s 1e-3 the midpoint error is far smaller.
 TEST(SanisandAccuracy, MidpointKernelLocalErrorIsOneOrderHigherInShear) {
   const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
   const SanisandState state = sheared_state(params);
@@ -335,28 +402,29 @@ double largest_difference(const std::vector<double>& a, const std::vector<double
 }  // namespace
 
 // Same limit (an integrator, not a different model): with ε_s = 1e-4 both kernels give the same
-// closed-loop cyclic DSS path to well within the default's own error, and the midpoint kernel
-// at ε_s = 3e-3 is closer to that limit than the default cutting plane at 1e-3.
+// closed-loop cyclic DSS path to well within the former default's (cutting plane, 1e-3) own
+// error, and the default (midpoint kernel at ε_s = 3e-3) is closer to that limit than it.
 TEST(SanisandAccuracy, MidpointKernelConvergesToTheSameDssPath) {
-  const std::vector<double> limit = dss_path({.substep_tolerance = 1e-4});
-  const std::vector<double> midpoint_fine =
-      dss_path({.substep_tolerance = 1e-4, .kernel = PlasticKernel::midpoint});
-  const std::vector<double> midpoint =
-      dss_path({.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint});
-  const std::vector<double> default_rule = dss_path({});
+  const std::vector<double> limit = dss_path(cutting_plane(1e-4));
+  IntegrationOptions midpoint_1e4 = kMidpointDefault;
+  midpoint_1e4.substep_tolerance = 1e-4;
+  const std::vector<double> midpoint_fine = dss_path(midpoint_1e4);
+  const std::vector<double> midpoint = dss_path(kMidpointDefault);
+  const std::vector<double> default_rule = dss_path(kCuttingPlane);
   const double same_limit = largest_difference(midpoint_fine, limit) / 102e3;
   const double midpoint_error = largest_difference(midpoint, limit) / 102e3;
   const double default_error = largest_difference(default_rule, limit) / 102e3;
   std::printf(
       "DSS path vs cutting plane eps_s 1e-4 (/p0): midpoint eps_s 1e-4 %.2e, midpoint 3e-3 "
-      "%.2e, default %.2e\n",
+      "%.2e, cutting plane 1e-3 %.2e\n",
       same_limit, midpoint_error, default_error);
   EXPECT_LT(same_limit, 0.2 * default_error);
   EXPECT_LT(midpoint_error, default_error);
 }
 
-// The drained curve of DrainedCurveConvergesInSubstepTolerance under the midpoint kernel at
-// ε_s = 3e-3 is closer to the ε_s = 1e-4 curve than the default's.
+// The drained curve of DrainedCurveConvergesInSubstepTolerance under the default (midpoint
+// kernel at ε_s = 3e-3) is closer to the cutting plane's ε_s = 1e-4 curve than the former
+// default's (cutting plane at 1e-3).
 TEST(SanisandAccuracy, MidpointKernelDrainedCurve) {
   const MaterialModel model = sanisand_from_table("ottawa-f65", {}, {.sf = false});
   auto curve = [&](const IntegrationOptions& options) {
@@ -369,17 +437,16 @@ TEST(SanisandAccuracy, MidpointKernelDrainedCurve) {
     }
     return q;
   };
-  const std::vector<double> reference = curve({.substep_tolerance = 1e-4});
-  const std::vector<double> midpoint =
-      curve({.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint});
-  const std::vector<double> default_rule = curve({});
+  const std::vector<double> reference = curve(cutting_plane(1e-4));
+  const std::vector<double> midpoint = curve(kMidpointDefault);
+  const std::vector<double> default_rule = curve(kCuttingPlane);
   double q_max = 0.0, midpoint_error = 0.0, default_error = 0.0;
   for (std::size_t i = 0; i < reference.size(); ++i) {
     q_max = std::max(q_max, reference[i]);
     midpoint_error = std::max(midpoint_error, std::abs(midpoint[i] - reference[i]));
     default_error = std::max(default_error, std::abs(default_rule[i] - reference[i]));
   }
-  std::printf("drained curve error vs eps_s=1e-4: midpoint 3e-3 %.2e, default %.2e\n",
+  std::printf("drained curve error vs eps_s=1e-4: midpoint 3e-3 %.2e, cutting plane 1e-3 %.2e\n",
               midpoint_error / q_max, default_error / q_max);
   EXPECT_LT(midpoint_error, default_error);
 }

@@ -13,7 +13,8 @@ using namespace liquefy::material::testing;
 TEST(LongSanisandProperties, RandomStatesAndIncrementsMillion) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
   const RobustnessTally tally =
-      check_robustness(params, 1000000, 1e-2, 99, {.substep_tolerance = 0.1});
+      check_robustness(params, 1000000, 1e-2, 99,
+                       {.substep_tolerance = 0.1, .kernel = PlasticKernel::cutting_plane});
   EXPECT_LT(tally.failed, 1000) << "ok " << tally.ok << " unreliable " << tally.unreliable;
 }
 

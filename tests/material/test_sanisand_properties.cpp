@@ -21,7 +21,8 @@ using namespace liquefy::material::testing;
 TEST(SanisandProperties, RandomStatesAndIncrementsStayFiniteAndAdmissible) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
   const RobustnessTally tally =
-      check_robustness(params, 10000, 1e-2, 20261213, {.substep_tolerance = 0.1});
+      check_robustness(params, 10000, 1e-2, 20261213,
+                       {.substep_tolerance = 0.1, .kernel = PlasticKernel::cutting_plane});
   EXPECT_LE(tally.failed, 10) << "ok " << tally.ok << " unreliable " << tally.unreliable;
 }
 
@@ -29,12 +30,21 @@ TEST(SanisandProperties, RandomOnePercentIncrementsWithDefaultOptions) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
   const RobustnessTally tally = check_robustness(params, 200, 1e-2, 5);
   EXPECT_EQ(tally.failed, 0) << "ok " << tally.ok << " unreliable " << tally.unreliable;
+  // The former default (cutting plane, ε_s 1e-3, floor 0.03 p_at) keeps its guard.
+  const RobustnessTally cutting_plane = check_robustness(params, 200, 1e-2, 5,
+                                                         {.substep_tolerance = 1e-3,
+                                                          .substep_floor_ratio = 0.03,
+                                                          .kernel = PlasticKernel::cutting_plane});
+  EXPECT_EQ(cutting_plane.failed, 0)
+      << "ok " << cutting_plane.ok << " unreliable " << cutting_plane.unreliable;
 }
 
 TEST(SanisandProperties, WithoutSubsteppingFailuresAreReportedNotHidden) {
   const SanisandParams params = sanisand_from_table("toyoura-dm04");
-  const RobustnessTally tally = check_robustness(
-      params, 2000, 1e-2, 17, {.substep_tolerance = std::numeric_limits<double>::infinity()});
+  const RobustnessTally tally =
+      check_robustness(params, 2000, 1e-2, 17,
+                       {.substep_tolerance = std::numeric_limits<double>::infinity(),
+                        .kernel = PlasticKernel::cutting_plane});
   EXPECT_LT(tally.failed, 20) << "ok " << tally.ok << " unreliable " << tally.unreliable;
 }
 
@@ -42,6 +52,11 @@ TEST(SanisandProperties, SmallRandomIncrementsNeverFail) {
   const SanisandParams params = sanisand_from_table("toyoura-dm04");
   const RobustnessTally tally = check_robustness(params, 10000, 1e-4, 7);
   EXPECT_EQ(tally.failed, 0);
+  const RobustnessTally cutting_plane = check_robustness(params, 10000, 1e-4, 7,
+                                                         {.substep_tolerance = 1e-3,
+                                                          .substep_floor_ratio = 0.03,
+                                                          .kernel = PlasticKernel::cutting_plane});
+  EXPECT_EQ(cutting_plane.failed, 0);
 }
 
 TEST(SanisandProperties, ObjectiveUnderRandomRotations) {
