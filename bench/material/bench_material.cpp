@@ -310,4 +310,26 @@ LIQUEFY_MIDPOINT_LOOSE(CyclicTriaxial_ToyouraSf,
                        cyclic_triaxial("toyoura", true, 293e3, 0.808, 114.2e3, 1e-5, 400000));
 LIQUEFY_MIDPOINT_LOOSE(CyclicDSS_OttawaReference, cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
 LIQUEFY_MIDPOINT_LOOSE(CyclicDSS_OttawaSf, cyclic_dss("ottawa-f65", true, 0.174, 40, 1e-5));
+// The same histories with the library's default IntegrationOptions{} (midpoint kernel,
+// ε_s = 3e-3, floor 0.01 p_at since 13 Dec 2026; docs/material.md "Why the default changed"):
+// what a lab or continuum run that sets no [integration] key gets.
+#define LIQUEFY_DEFAULT(name, ...)                 \
+  void name##_Default(benchmark::State& bench) {   \
+    static const Workload workload = __VA_ARGS__;  \
+    replay(bench, workload, IntegrationOptions{}); \
+  }                                                \
+  BENCHMARK(name##_Default)->Unit(benchmark::kMillisecond)
+
+LIQUEFY_DEFAULT(DrainedTriaxial_ToyouraDM04,
+                drained_triaxial("toyoura-dm04", 100e3, 0.833, 1e-5, 0.25));
+LIQUEFY_DEFAULT(UndrainedTriaxial_ToyouraDM04,
+                undrained_triaxial("toyoura-dm04", false, 100e3, 0.833, 1e-5, 0.25));
+LIQUEFY_DEFAULT(UndrainedTriaxial_ToyouraSf,
+                undrained_triaxial("toyoura", true, 100e3, 0.833, 1e-5, 0.25));
+LIQUEFY_DEFAULT(CyclicTriaxial_ToyouraDM04,
+                cyclic_triaxial("toyoura-dm04", false, 293e3, 0.808, 114.2e3, 1e-5, 400000));
+LIQUEFY_DEFAULT(CyclicTriaxial_ToyouraSf,
+                cyclic_triaxial("toyoura", true, 293e3, 0.808, 114.2e3, 1e-5, 400000));
+LIQUEFY_DEFAULT(CyclicDSS_OttawaReference, cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
+LIQUEFY_DEFAULT(CyclicDSS_OttawaSf, cyclic_dss("ottawa-f65", true, 0.174, 40, 1e-5));
 }  // namespace
