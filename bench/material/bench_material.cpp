@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "material/sanisand_table.hpp"
@@ -182,154 +183,107 @@ void replay(benchmark::State& bench, const Workload& w,
   bench.counters["clock_us"] = cost.clock_overhead_us;
 }
 
-#define LIQUEFY_WORKLOAD(name, ...)               \
-  void name(benchmark::State& bench) {            \
-    static const Workload workload = __VA_ARGS__; \
-    replay(bench, workload);                      \
-  }                                               \
-  BENCHMARK(name)->Unit(benchmark::kMillisecond)
+// The workloads of issue 3. Each history is recorded once, on first use, and shared by
+// every row set below.
+struct NamedWorkload {
+  const char* name;
+  const Workload& (*history)();
+};
+template <class Record>
+const Workload& once(Record record) {
+  static const Workload workload = record();
+  return workload;
+}
+#define LIQUEFY_HISTORY(...) []() -> const Workload& { return once([] { return __VA_ARGS__; }); }
+const NamedWorkload kWorkloads[] = {
+    // Toyoura DM04, e0 0.833, p0 100 kPa, 1e-5 axial increments to 25 %.
+    {"DrainedTriaxial_ToyouraDM04",
+     LIQUEFY_HISTORY(drained_triaxial("toyoura-dm04", 100e3, 0.833, 1e-5, 0.25))},
+    {"UndrainedTriaxial_ToyouraDM04",
+     LIQUEFY_HISTORY(undrained_triaxial("toyoura-dm04", false, 100e3, 0.833, 1e-5, 0.25))},
+    {"UndrainedTriaxial_ToyouraSf",
+     LIQUEFY_HISTORY(undrained_triaxial("toyoura", true, 100e3, 0.833, 1e-5, 0.25))},
+    // p0 293 kPa, e0 0.808, q_amp 114.2 kPa.
+    {"CyclicTriaxial_ToyouraDM04",
+     LIQUEFY_HISTORY(cyclic_triaxial("toyoura-dm04", false, 293e3, 0.808, 114.2e3, 1e-5, 400000))},
+    {"CyclicTriaxial_ToyouraSf",
+     LIQUEFY_HISTORY(cyclic_triaxial("toyoura", true, 293e3, 0.808, 114.2e3, 1e-5, 400000))},
+    // Ottawa F-65, σ'v0 102 kPa, e0 0.5836, CSR 0.174, 40 cycles.
+    {"CyclicDSS_OttawaReference",
+     LIQUEFY_HISTORY(cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5))},
+    {"CyclicDSS_OttawaSf", LIQUEFY_HISTORY(cyclic_dss("ottawa-f65", true, 0.174, 40, 1e-5))},
+};
+#undef LIQUEFY_HISTORY
 
-// Toyoura DM04, e0 0.833, p0 100 kPa, 1e-5 axial increments to 25 %.
-LIQUEFY_WORKLOAD(DrainedTriaxial_ToyouraDM04,
-                 drained_triaxial("toyoura-dm04", 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_WORKLOAD(UndrainedTriaxial_ToyouraDM04,
-                 undrained_triaxial("toyoura-dm04", false, 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_WORKLOAD(UndrainedTriaxial_ToyouraSf,
-                 undrained_triaxial("toyoura", true, 100e3, 0.833, 1e-5, 0.25));
-// p0 293 kPa, e0 0.808, q_amp 114.2 kPa.
-LIQUEFY_WORKLOAD(CyclicTriaxial_ToyouraDM04,
-                 cyclic_triaxial("toyoura-dm04", false, 293e3, 0.808, 114.2e3, 1e-5, 400000));
-LIQUEFY_WORKLOAD(CyclicTriaxial_ToyouraSf,
-                 cyclic_triaxial("toyoura", true, 293e3, 0.808, 114.2e3, 1e-5, 400000));
-// Ottawa F-65, σ'v0 102 kPa, e0 0.5836, CSR 0.174, 40 cycles.
-LIQUEFY_WORKLOAD(CyclicDSS_OttawaReference, cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
-LIQUEFY_WORKLOAD(CyclicDSS_OttawaSf, cyclic_dss("ottawa-f65", true, 0.174, 40, 1e-5));
-
+// ε_s = 1e-2 (drained-curve error 1e-3 instead of 5e-5 against ε_s = 1e-4, see
+// docs/material.md): the cost is dominated by the number of sub-increments.
 const IntegrationOptions kLoose{.substep_tolerance = 1e-2,
                                 .yield_tolerance = 1e-9,
                                 .substep_floor_ratio = 0.03,
                                 .kernel = PlasticKernel::cutting_plane};
-// The same histories with ε_s = 1e-2 (drained-curve error 1e-3 instead of 5e-5 against
-// ε_s = 1e-4, see docs/material.md): the cost is dominated by the number of sub-increments.
-void DrainedTriaxial_ToyouraDM04_eps_s_1e2(benchmark::State& bench) {
-  static const Workload workload = drained_triaxial("toyoura-dm04", 100e3, 0.833, 1e-5, 0.25);
-  replay(bench, workload, kLoose);
-}
-BENCHMARK(DrainedTriaxial_ToyouraDM04_eps_s_1e2)->Unit(benchmark::kMillisecond);
-void CyclicTriaxial_ToyouraDM04_eps_s_1e2(benchmark::State& bench) {
-  static const Workload workload =
-      cyclic_triaxial("toyoura-dm04", false, 293e3, 0.808, 114.2e3, 1e-5, 400000);
-  replay(bench, workload, kLoose);
-}
-BENCHMARK(CyclicTriaxial_ToyouraDM04_eps_s_1e2)->Unit(benchmark::kMillisecond);
-
-// The same histories under the error-controlled (step-doubling) option at its default
-// tolerance 1e-7, the loosest that is as accurate as the pressure rule on all the cyclic
-// workloads (docs/material.md, "Error-controlled sub-stepping"). The 40-cycle Sf DSS is left
-// out: at ≈ 20 times the pressure rule's sub-steps one repetition would take minutes.
+// The error-controlled (step-doubling) option at its default tolerance 1e-7, the loosest that
+// is as accurate as the pressure rule on all the cyclic workloads (docs/material.md,
+// "Error-controlled sub-stepping").
 const IntegrationOptions kErrorControlled{.substep_tolerance = 1e-3,
                                           .yield_tolerance = 1e-9,
                                           .substep_floor_ratio = 0.03,
                                           .substepping = SubsteppingRule::error_controlled,
                                           .error_tolerance = 1e-7,
                                           .kernel = PlasticKernel::cutting_plane};
-
-#define LIQUEFY_ERROR_CONTROLLED(name, ...)              \
-  void name##_ErrorControlled(benchmark::State& bench) { \
-    static const Workload workload = __VA_ARGS__;        \
-    replay(bench, workload, kErrorControlled);           \
-  }                                                      \
-  BENCHMARK(name##_ErrorControlled)->Unit(benchmark::kMillisecond)
-
-LIQUEFY_ERROR_CONTROLLED(DrainedTriaxial_ToyouraDM04,
-                         drained_triaxial("toyoura-dm04", 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_ERROR_CONTROLLED(UndrainedTriaxial_ToyouraDM04,
-                         undrained_triaxial("toyoura-dm04", false, 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_ERROR_CONTROLLED(UndrainedTriaxial_ToyouraSf,
-                         undrained_triaxial("toyoura", true, 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_ERROR_CONTROLLED(CyclicTriaxial_ToyouraDM04, cyclic_triaxial("toyoura-dm04", false, 293e3,
-                                                                     0.808, 114.2e3, 1e-5, 400000));
-LIQUEFY_ERROR_CONTROLLED(CyclicTriaxial_ToyouraSf,
-                         cyclic_triaxial("toyoura", true, 293e3, 0.808, 114.2e3, 1e-5, 400000));
-LIQUEFY_ERROR_CONTROLLED(CyclicDSS_OttawaReference,
-                         cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
-
-// The same histories with the midpoint kernel at ε_s = 3e-3 (docs/material.md, "Midpoint
-// kernel"): the loosest ε_s at which it is at least as accurate as the default on all four
-// cyclic workloads of substep_study.
+// The midpoint kernel at ε_s = 3e-3 (docs/material.md, "Midpoint kernel"), floor 0.03 p_at:
+// the loosest ε_s at which it is at least as accurate as the former default on all four cyclic
+// workloads of substep_study.
 const IntegrationOptions kMidpoint{.substep_tolerance = 3e-3,
                                    .yield_tolerance = 1e-9,
                                    .substep_floor_ratio = 0.03,
                                    .kernel = PlasticKernel::midpoint};
-
-#define LIQUEFY_MIDPOINT(name, ...)               \
-  void name##_Midpoint(benchmark::State& bench) { \
-    static const Workload workload = __VA_ARGS__; \
-    replay(bench, workload, kMidpoint);           \
-  }                                               \
-  BENCHMARK(name##_Midpoint)->Unit(benchmark::kMillisecond)
-
-LIQUEFY_MIDPOINT(DrainedTriaxial_ToyouraDM04,
-                 drained_triaxial("toyoura-dm04", 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_MIDPOINT(UndrainedTriaxial_ToyouraDM04,
-                 undrained_triaxial("toyoura-dm04", false, 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_MIDPOINT(UndrainedTriaxial_ToyouraSf,
-                 undrained_triaxial("toyoura", true, 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_MIDPOINT(CyclicTriaxial_ToyouraDM04,
-                 cyclic_triaxial("toyoura-dm04", false, 293e3, 0.808, 114.2e3, 1e-5, 400000));
-LIQUEFY_MIDPOINT(CyclicTriaxial_ToyouraSf,
-                 cyclic_triaxial("toyoura", true, 293e3, 0.808, 114.2e3, 1e-5, 400000));
-LIQUEFY_MIDPOINT(CyclicDSS_OttawaReference, cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
-LIQUEFY_MIDPOINT(CyclicDSS_OttawaSf, cyclic_dss("ottawa-f65", true, 0.174, 40, 1e-5));
-
-// The same histories with the midpoint kernel at ε_s = 7e-3: within the accuracy bar on the
-// cyclic triaxials and the Sf DSS; on the reference DSS one reversal comes one increment early,
-// as under the default (path difference 2.15e-3 p0 against the default's 2.12e-3), and the
-// drained curve is 6.8e-5 off ε_s = 1e-4 (default 5.4e-5; docs/material.md).
+// The midpoint kernel at ε_s = 7e-3: within the accuracy bar on the cyclic triaxials and the Sf
+// DSS; on the reference DSS one reversal comes one increment early, as under the former default
+// (path difference 2.15e-3 p0 against 2.12e-3), and the drained curve is 6.8e-5 off ε_s = 1e-4
+// (former default 5.4e-5; docs/material.md).
 const IntegrationOptions kMidpointLoose{.substep_tolerance = 7e-3,
                                         .yield_tolerance = 1e-9,
                                         .substep_floor_ratio = 0.03,
                                         .kernel = PlasticKernel::midpoint};
 
-#define LIQUEFY_MIDPOINT_LOOSE(name, ...)            \
-  void name##_Midpoint7e3(benchmark::State& bench) { \
-    static const Workload workload = __VA_ARGS__;    \
-    replay(bench, workload, kMidpointLoose);         \
-  }                                                  \
-  BENCHMARK(name##_Midpoint7e3)->Unit(benchmark::kMillisecond)
+// One row per workload and option set, named <workload><suffix>. `only` limits a set to the
+// workloads whose names it lists (empty: all).
+struct RowSet {
+  const char* suffix;
+  IntegrationOptions options;
+  std::vector<std::string> only;
+};
+const RowSet kRowSets[] = {
+    {"", kCuttingPlane, {}},
+    {"_eps_s_1e2", kLoose, {"DrainedTriaxial_ToyouraDM04", "CyclicTriaxial_ToyouraDM04"}},
+    // The 40-cycle Sf DSS is left out: at ≈ 20 times the pressure rule's sub-steps one
+    // repetition would take minutes.
+    {"_ErrorControlled",
+     kErrorControlled,
+     {"DrainedTriaxial_ToyouraDM04", "UndrainedTriaxial_ToyouraDM04", "UndrainedTriaxial_ToyouraSf",
+      "CyclicTriaxial_ToyouraDM04", "CyclicTriaxial_ToyouraSf", "CyclicDSS_OttawaReference"}},
+    {"_Midpoint", kMidpoint, {}},
+    {"_Midpoint7e3", kMidpointLoose, {}},
+    // The library's default IntegrationOptions{} (midpoint kernel, ε_s = 3e-3, floor 0.01 p_at
+    // since 13 Dec 2026; docs/material.md "Why the default changed"): what a lab or continuum
+    // run that sets no [integration] key gets.
+    {"_Default", IntegrationOptions{}, {}},
+};
 
-LIQUEFY_MIDPOINT_LOOSE(DrainedTriaxial_ToyouraDM04,
-                       drained_triaxial("toyoura-dm04", 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_MIDPOINT_LOOSE(UndrainedTriaxial_ToyouraDM04,
-                       undrained_triaxial("toyoura-dm04", false, 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_MIDPOINT_LOOSE(UndrainedTriaxial_ToyouraSf,
-                       undrained_triaxial("toyoura", true, 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_MIDPOINT_LOOSE(CyclicTriaxial_ToyouraDM04,
-                       cyclic_triaxial("toyoura-dm04", false, 293e3, 0.808, 114.2e3, 1e-5, 400000));
-LIQUEFY_MIDPOINT_LOOSE(CyclicTriaxial_ToyouraSf,
-                       cyclic_triaxial("toyoura", true, 293e3, 0.808, 114.2e3, 1e-5, 400000));
-LIQUEFY_MIDPOINT_LOOSE(CyclicDSS_OttawaReference, cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
-LIQUEFY_MIDPOINT_LOOSE(CyclicDSS_OttawaSf, cyclic_dss("ottawa-f65", true, 0.174, 40, 1e-5));
-// The same histories with the library's default IntegrationOptions{} (midpoint kernel,
-// ε_s = 3e-3, floor 0.01 p_at since 13 Dec 2026; docs/material.md "Why the default changed"):
-// what a lab or continuum run that sets no [integration] key gets.
-#define LIQUEFY_DEFAULT(name, ...)                 \
-  void name##_Default(benchmark::State& bench) {   \
-    static const Workload workload = __VA_ARGS__;  \
-    replay(bench, workload, IntegrationOptions{}); \
-  }                                                \
-  BENCHMARK(name##_Default)->Unit(benchmark::kMillisecond)
-
-LIQUEFY_DEFAULT(DrainedTriaxial_ToyouraDM04,
-                drained_triaxial("toyoura-dm04", 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_DEFAULT(UndrainedTriaxial_ToyouraDM04,
-                undrained_triaxial("toyoura-dm04", false, 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_DEFAULT(UndrainedTriaxial_ToyouraSf,
-                undrained_triaxial("toyoura", true, 100e3, 0.833, 1e-5, 0.25));
-LIQUEFY_DEFAULT(CyclicTriaxial_ToyouraDM04,
-                cyclic_triaxial("toyoura-dm04", false, 293e3, 0.808, 114.2e3, 1e-5, 400000));
-LIQUEFY_DEFAULT(CyclicTriaxial_ToyouraSf,
-                cyclic_triaxial("toyoura", true, 293e3, 0.808, 114.2e3, 1e-5, 400000));
-LIQUEFY_DEFAULT(CyclicDSS_OttawaReference, cyclic_dss("ottawa-f65", false, 0.174, 40, 1e-5));
-LIQUEFY_DEFAULT(CyclicDSS_OttawaSf, cyclic_dss("ottawa-f65", true, 0.174, 40, 1e-5));
+[[maybe_unused]] const bool kRegistered = [] {
+  for (const RowSet& set : kRowSets) {
+    for (const NamedWorkload& workload : kWorkloads) {
+      if (!set.only.empty() &&
+          std::find(set.only.begin(), set.only.end(), workload.name) == set.only.end())
+        continue;
+      const IntegrationOptions options = set.options;
+      const auto history = workload.history;
+      benchmark::RegisterBenchmark(
+          (std::string(workload.name) + set.suffix).c_str(),
+          [options, history](benchmark::State& bench) { replay(bench, history(), options); })
+          ->Unit(benchmark::kMillisecond);
+    }
+  }
+  return true;
+}();
 }  // namespace
