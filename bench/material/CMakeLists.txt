@@ -17,5 +17,5 @@ liquefy_apply_flags(stiffness_probe)
 # Bitwise fingerprint of the update on the bench workloads (before/after checks of kernel
 # optimisations that must not change results).
 add_executable(state_hash state_hash.cpp)
-target_link_libraries(state_hash PRIVATE liquefy::material)
+target_link_libraries(state_hash PRIVATE liquefy::material liquefy::io)
 liquefy_apply_flags(state_hash)
