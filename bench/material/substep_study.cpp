@@ -8,6 +8,10 @@
 //
 //   build/release/bench/material/substep_study [--quick] [--case N] [--filter TEXT]
 //
+// The last column repeats the whole-run path difference allowing each row to lag or lead the
+// reference by a few increments, which separates a drift from a reversal reached one increment
+// earlier or later (an event that shifts the rest of the closed-loop path).
+//
 // --quick runs the Sf DSS only to |γ| 3 % plus 2 cycles instead of 40 cycles; --case N runs
 // only workload N (0 cyclic triaxial DM04, 1 cyclic triaxial Sf, 2 DSS reference, 3 DSS Sf).
 
@@ -17,6 +21,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -37,7 +42,8 @@ struct Run {
   int reversals_at_marker = -1;
   int reversals = 0;
   double p_end = 0, q_end = 0, l_end = 0;
-  std::vector<Sample> path;  ///< every kSampleEvery increments
+  std::vector<Sample> path;   ///< every kSampleEvery increments
+  std::vector<Sample> dense;  ///< every increment (for the phase-tolerant difference)
   double substeps_per_increment = 0;
   long unreliable = 0, cap_hits = 0, failed = 0;
   double cpu_us_per_increment = 0;
@@ -84,7 +90,8 @@ Run cyclic_triaxial(const char* preset, bool sf, const IntegrationOptions& optio
     axial += direction * 1e-5;
     ++run.increments;
     const double q = state.stress(2, 2) - state.stress(0, 0);
-    if (i % kSampleEvery == 0) run.path.push_back({tensor::mean(state.stress), q});
+    run.dense.push_back({tensor::mean(state.stress), q});
+    if (i % kSampleEvery == 0) run.path.push_back(run.dense.back());
     if (run.marker < 0 && std::abs(axial) >= 0.025) {
       run.marker = i;
       run.reversals_at_marker = run.reversals;
@@ -119,7 +126,8 @@ Run cyclic_dss(bool sf, const IntegrationOptions& options, int cycles_after) {
     state = result.state;
     gamma += direction * 1e-5;
     ++run.increments;
-    if (i % kSampleEvery == 0) run.path.push_back({tensor::mean(state.stress), state.stress(0, 2)});
+    run.dense.push_back({tensor::mean(state.stress), state.stress(0, 2)});
+    if (i % kSampleEvery == 0) run.path.push_back(run.dense.back());
     if (run.marker < 0 && std::abs(gamma) >= 0.03) {
       run.marker = i;
       run.reversals_at_marker = run.reversals;
@@ -147,6 +155,29 @@ double path_difference(const Run& a, const Run& b, long until, double scale) {
   for (std::size_t i = 0; i < n; ++i) {
     worst = std::max({worst, std::abs(a.path[i].p - b.path[i].p) / scale,
                       std::abs(a.path[i].q - b.path[i].q) / scale});
+  }
+  return worst;
+}
+
+/// The path difference when a row may lag or lead the reference by up to `kPhaseSlack`
+/// increments: a reversal reached one increment earlier or later (the closed loop reverses at
+/// the stress amplitude) shifts the rest of the path by a whole increment's response (≈ 2e-3 p0
+/// on the DSS), a discrete event the largest-difference columns cannot tell from a drift.
+/// Each sample of `a` is compared with the nearest of the reference's increments within the slack.
+constexpr long kPhaseSlack = 8;
+
+double phase_tolerant_difference(const Run& a, const Run& reference, double scale) {
+  double worst = 0.0;
+  const long n_ref = static_cast<long>(reference.dense.size());
+  for (std::size_t k = 0; k < a.path.size(); ++k) {
+    const long i = static_cast<long>(k) * kSampleEvery;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (long j = std::max(0L, i - kPhaseSlack); j <= std::min(n_ref - 1, i + kPhaseSlack); ++j) {
+      nearest = std::min(nearest, std::max(std::abs(a.path[k].p - reference.dense[j].p),
+                                           std::abs(a.path[k].q - reference.dense[j].q)) /
+                                      scale);
+    }
+    if (std::isfinite(nearest)) worst = std::max(worst, nearest);
   }
   return worst;
 }
@@ -198,9 +229,10 @@ void report(const char* workload, double scale, const std::vector<Variant>& vari
   std::printf(
       "| variant | sub-steps/incr | CPU µs/incr | cap hits | unreliable | incr to %s "
       "(half-cycles) | Δ vs plain | path Δ/p0 before it | path Δ/p0 whole run | "
-      "increments | end p [kPa] | end q or τ [kPa] | end l |\n",
-      marker_name);
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "increments | end p [kPa] | end q or τ [kPa] | end l | path Δ/p0 whole run, ±%ld "
+      "increments of phase |\n",
+      marker_name, kPhaseSlack);
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t v = 0; v < runs.size(); ++v) {
     const Run& r = runs[v];
     const long until = reference.marker >= 0 ? reference.marker : reference.increments;
@@ -210,12 +242,12 @@ void report(const char* workload, double scale, const std::vector<Variant>& vari
                                      : std::nan("");
     std::printf(
         "| %s | %.1f | %.2f | %ld | %ld | %ld (%d) | %+.2f %% | %.2e | %.2e | %ld | %.3f | "
-        "%.3f | %.4f |\n",
+        "%.3f | %.4f | %.2e |\n",
         variants[v].label.c_str(), r.substeps_per_increment, r.cpu_us_per_increment, r.cap_hits,
         r.unreliable, r.marker, r.reversals_at_marker, 100.0 * marker_change,
         path_difference(r, reference, until, scale),
         path_difference(r, reference, reference.increments, scale), r.increments, r.p_end / 1e3,
-        r.q_end / 1e3, r.l_end);
+        r.q_end / 1e3, r.l_end, phase_tolerant_difference(r, reference, scale));
   }
   std::fflush(stdout);
 }
@@ -268,6 +300,12 @@ int main(int argc, char** argv) {
       {"midpoint ε_s 1e-2", midpoint(1e-2)},
       {"midpoint ε_s 2e-2", midpoint(2e-2)},
       {"midpoint ε_s 5e-2", midpoint(5e-2)},
+      // The default's floor at larger ε_s (the DSS reference reaches p ≈ 5 kPa, where the floor
+      // 0.03 p_at sets the rule's absolute tolerance).
+      {"midpoint ε_s 5e-3, floor 0.01 p_at", midpoint(5e-3, 0.01)},
+      {"midpoint ε_s 7e-3, floor 0.01 p_at", midpoint(7e-3, 0.01)},
+      {"midpoint ε_s 1e-2, floor 0.01 p_at", midpoint(1e-2, 0.01)},
+      {"midpoint ε_s 2e-2, floor 0.01 p_at", midpoint(2e-2, 0.01)},
   };
   if (accurate_reference) {
     std::swap(variants[0], variants[1]);
