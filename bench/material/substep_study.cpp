@@ -348,7 +348,11 @@ int main(int argc, char** argv) {
     if (only >= 0 && index != only) continue;
     const Case& c = cases[index];
     std::vector<Run> runs;
-    for (const Variant& v : variants) runs.push_back(c.run(v.options, quick));
+    for (const Variant& v : variants) {
+      runs.push_back(c.run(v.options, quick));
+      // Only the reference's every-increment path is read (17 MB per 40-cycle Sf DSS run).
+      if (runs.size() > 1) std::vector<Sample>().swap(runs.back().dense);
+    }
     report(c.name, c.scale, variants, runs, c.marker);
   }
   return 0;
