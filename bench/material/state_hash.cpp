@@ -7,12 +7,24 @@
 //
 //   build/release/bench/material/state_hash > before.txt   (then after; diff the two)
 //
+// A change that moves round-off changes every hash; how far it moves the results is measured
+// by writing the stress path of every replay with one build and comparing with the other:
+//
+//   before/state_hash --write-paths /tmp/paths.bin     (all six stress components, every increment)
+//   after/state_hash --compare-paths /tmp/paths.bin
+//
+// which prints, per workload and option set, the largest |Δσ| / |σ| along the replay, the
+// first increment where it exceeds 1e-9, and the largest |Δσ| / p0 over the whole replay.
+//
 // Compare two builds of this same source only: the fingerprint of the very same histories was
 // seen to change with how the executable is linked (this file when it linked liquefy::material
 // alone printed other hashes than an ad-hoc build against the same library; not explained yet).
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 
 #include "io/binary.hpp"
 #include "workloads.hpp"
@@ -30,12 +42,53 @@ struct Fingerprint {
   }
 };
 
-std::uint64_t replay_hash(const Workload& w, const IntegrationOptions& options) {
+/// The stress path of one build, streamed to (write) or from (compare) a file.
+struct PathFile {
+  std::FILE* file = nullptr;
+  bool writing = false;
+};
+
+struct PathDeviation {
+  double max_relative = 0.0;  ///< max |Δσ| / |σ|
+  long first_above = -1;      ///< first increment with |Δσ| / |σ| > 1e-9
+  double max_over_p0 = 0.0;   ///< max |Δσ| / p0
+};
+
+std::uint64_t replay_hash(const Workload& w, const IntegrationOptions& options, PathFile* paths,
+                          PathDeviation& deviation) {
   Fingerprint fnv;
   SanisandState state = w.start;
+  const double p0 = tensor::mean(w.start.stress);
+  // The histories are recorded with the library under test, so the Sf DSS's (reversals by
+  // stress, chaotic after liquefaction) can differ in length between builds: each path is
+  // preceded by its length and compared over the common part.
+  long long stored = static_cast<long long>(w.increments.size());
+  if (paths != nullptr) {
+    if (paths->writing) {
+      std::fwrite(&stored, sizeof stored, 1, paths->file);
+    } else if (std::fread(&stored, sizeof stored, 1, paths->file) != 1) {
+      stored = 0;
+    }
+  }
+  long increment = 0;
   for (const Sym3& d : w.increments) {
     const auto r = update(w.params, state, d, options);
     state = r.state;
+    if (paths != nullptr && increment < stored) {
+      const Voigt6 stress = tensor::to_voigt_stress(state.stress);
+      if (paths->writing) {
+        std::fwrite(stress.data(), sizeof(double), 6, paths->file);
+      } else {
+        Voigt6 other;
+        if (std::fread(other.data(), sizeof(double), 6, paths->file) != 6) other.setConstant(NAN);
+        const double difference = (stress - other).norm();
+        const double relative = difference / stress.norm();
+        deviation.max_relative = std::max(deviation.max_relative, relative);
+        if (deviation.first_above < 0 && !(relative <= 1e-9)) deviation.first_above = increment;
+        deviation.max_over_p0 = std::max(deviation.max_over_p0, difference / p0);
+      }
+    }
+    ++increment;
     fnv.add(state);
     fnv.add(r.info.status);
     fnv.add(r.info.substeps);
@@ -43,11 +96,28 @@ std::uint64_t replay_hash(const Workload& w, const IntegrationOptions& options) 
     fnv.add(r.info.yield_ratio);
     if (options.tangent != TangentKind::none) fnv.add(r.tangent);
   }
+  if (paths != nullptr && !paths->writing && stored > increment) {
+    std::fseek(paths->file, static_cast<long>((stored - increment) * 6 * sizeof(double)), SEEK_CUR);
+  }
   return fnv.h;
 }
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  PathFile path_file;
+  if (argc == 3 && (std::strcmp(argv[1], "--write-paths") == 0 ||
+                    std::strcmp(argv[1], "--compare-paths") == 0)) {
+    path_file.writing = std::strcmp(argv[1], "--write-paths") == 0;
+    path_file.file = std::fopen(argv[2], path_file.writing ? "wb" : "rb");
+    if (path_file.file == nullptr) {
+      std::fprintf(stderr, "cannot open %s\n", argv[2]);
+      return 1;
+    }
+  } else if (argc != 1) {
+    std::fprintf(stderr, "usage: %s [--write-paths FILE | --compare-paths FILE]\n", argv[0]);
+    return 1;
+  }
+  PathFile* paths = path_file.file != nullptr ? &path_file : nullptr;
   struct Case {
     const char* name;
     IntegrationOptions options;
@@ -60,13 +130,22 @@ int main() {
   const Case cases[] = {{"cutting_plane_1e-3", kCuttingPlane},
                         {"midpoint_3e-3", midpoint3},
                         {"midpoint_7e-3", midpoint7},
-                        {"cutting_plane_1e-3_tangent", with_tangent(kCuttingPlane)}};
+                        {"cutting_plane_1e-3_tangent", with_tangent(kCuttingPlane)},
+                        {"default", IntegrationOptions{}}};
   for (const NamedWorkload& workload : issue_workloads()) {
     const Workload& w = workload.history();
     for (const Case& c : cases) {
-      std::printf("%-32s %-28s %zu %016llx\n", workload.name, c.name, w.increments.size(),
-                  static_cast<unsigned long long>(replay_hash(w, c.options)));
+      PathDeviation deviation;
+      const std::uint64_t hash = replay_hash(w, c.options, paths, deviation);
+      std::printf("%-32s %-28s %zu %016llx", workload.name, c.name, w.increments.size(),
+                  static_cast<unsigned long long>(hash));
+      if (paths != nullptr && !path_file.writing) {
+        std::printf("  max|dsigma|/|sigma| %.2e  first>1e-9 at %ld  max|dsigma|/p0 %.2e",
+                    deviation.max_relative, deviation.first_above, deviation.max_over_p0);
+      }
+      std::printf("\n");
     }
   }
+  if (path_file.file != nullptr) std::fclose(path_file.file);
   return 0;
 }
