@@ -158,7 +158,8 @@ SanisandConstants::SanisandConstants(const SanisandParams& model)
       inv_p_at(1.0 / model.p_at),
       b0_factor(model.G0 * model.h0 * std::sqrt(model.p_at)),
       lode_ratio((1.0 - model.c) / model.c),
-      cone(kSqrt2over3 * model.m) {}
+      cone(kSqrt2over3 * model.m),
+      inv_p_th(1.0 / model.p_th) {}
 
 double SanisandConstants::cyclic_pressure_factor(double p_in) const {
   const auto bits = std::bit_cast<std::uint64_t>(p_in);
@@ -174,6 +175,21 @@ namespace {
 double void_ratio_stiffness(double void_ratio) {
   const double lever = 2.97 - void_ratio;
   return lever * lever / (1.0 + void_ratio);
+}
+
+/// ψ = e − e_c with p / p_at as p · (1/p_at): the division sat on the chain p → pow → exp.
+double state_parameter(const SanisandConstants& constants, double void_ratio, double p) {
+  const SanisandParams& params = *constants.params;
+  return void_ratio - params.e_c0 + params.lambda_c * std::pow(p * constants.inv_p_at, params.xi);
+}
+
+/// φ(p_r, l) as sf_factor(), with p_r = p · (1/p_th).
+double sf_factor(const SanisandConstants& constants, double p, double l) {
+  const SanisandParams& params = *constants.params;
+  if (!params.sf) return 1.0;
+  const double base = 1.0 - macaulay(1.0 - p * constants.inv_p_th);
+  if (base == 1.0) return 1.0 + params.f_l;
+  return std::pow(base, params.x * l) + params.f_l;
 }
 }  // namespace
 
@@ -264,15 +280,16 @@ bool SanisandTraits::plastic_correction(const Params& constants, State& state, d
   const double G = constants.shear_factor * void_ratio_stiffness(state.void_ratio) * sqrt_p;
   const double K = constants.bulk_to_shear * G;
 
-  // n = (r − α)/|r − α| = (s − p α)/|s − p α|
+  // n = (r − α)/|r − α| = (s − p α)/|s − p α|; `f` is yield(state) (integrate_substep evaluates
+  // it right before), so |s − p α| = f + sqrt(2/3) m p without a second square root.
   const Sym3 distance = state.stress - p * (state.alpha + Sym3::Identity());
-  const double distance_norm = std::sqrt(distance.squaredNorm());
+  const double distance_norm = std::max(f + constants.cone * p, 0.0);
   const Sym3 n = distance_norm > 0.0 ? Sym3(distance * (1.0 / distance_norm)) : axial_direction();
   const Sym3 n2 = n * n;
   const double tr_n3 = n2.cwiseProduct(n).sum();
   const double cos3theta = std::clamp(kSqrt6 * tr_n3, -1.0, 1.0);
   const double g = lode_interpolation(params.c, cos3theta);
-  const double psi = state_parameter(params, state.void_ratio, p);
+  const double psi = state_parameter(constants, state.void_ratio, p);
   const double alpha_n = state.alpha.cwiseProduct(n).sum();
 
   // (α_θ^b − α) : n and (α_θ^d − α) : n  (images along n, n : n = 1)
@@ -280,15 +297,16 @@ bool SanisandTraits::plastic_correction(const Params& constants, State& state, d
   const double bound_coef = kSqrt2over3 * (gM * std::exp(-params.n_b * psi) - params.m);
   const double dilatancy_coef = kSqrt2over3 * (gM * std::exp(params.n_d * psi) - params.m);
 
-  const double phi = sf_factor(params, p, state.liquefaction_factor);
+  const double phi = sf_factor(constants, p, state.liquefaction_factor);
   // D = A_d (α_θ^d − α) : n,  A_d = A0 (1 + <z : n>)
   const double A_d = params.A0 * phi * (1.0 + macaulay(state.fabric.cwiseProduct(n).sum()));
   const double D = A_d * (dilatancy_coef - alpha_n);
   // h = b0 / ((α − α_in) : n),  b0 = G0 h0 (1 − c_h e) (p / p_at)^(−1/2)
-  const double b0 = constants.b0_factor * phi * (1.0 - params.c_h * state.void_ratio) / sqrt_p;
+  // (one division: b0 / sqrt(p) / ((α − α_in) : n) as b0 / (sqrt(p) (α − α_in) : n))
   const double reversal_distance =
       std::max(alpha_n - state.alpha_in.cwiseProduct(n).sum(), kReversalDistanceFloor);
-  const double h = b0 / reversal_distance;
+  const double h = constants.b0_factor * phi * (1.0 - params.c_h * state.void_ratio) /
+                   (sqrt_p * reversal_distance);
   const double K_p = 2.0 / 3.0 * p * h * (bound_coef - alpha_n);
 
   // R' = B n − C (n² − I/3);  ∂f/∂σ : C^e : R = 2G (B − C tr n³) − K D (α : n + sqrt(2/3) m)
@@ -332,7 +350,7 @@ bool SanisandTraits::plastic_correction(const Params& constants, State& state, d
   if (params.sf && d_lambda > 0.0 && p < params.p_th) {
     // dl = <L> p_cyc c_l <1 − p_r> (1 − l)^n_l  (zero at p ≥ p_th)
     const double rate =
-        constants.cyclic_pressure_factor(state.p_in) * params.c_l * (1.0 - p / params.p_th);
+        constants.cyclic_pressure_factor(state.p_in) * params.c_l * (1.0 - p * constants.inv_p_th);
     state.liquefaction_factor =
         grow_liquefaction_factor(state.liquefaction_factor, rate, params.n_l, d_lambda);
   }
@@ -373,19 +391,19 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
   const double tr_n3 = n2.cwiseProduct(n).sum();
   const double cos3theta = std::clamp(kSqrt6 * tr_n3, -1.0, 1.0);
   const double g = lode_interpolation(params.c, cos3theta);
-  const double psi = state_parameter(params, e_m, p);
+  const double psi = state_parameter(constants, e_m, p);
   const double alpha_n = alpha_m.cwiseProduct(n).sum();
   const double gM = g * params.M;
   const double bound_coef = kSqrt2over3 * (gM * std::exp(-params.n_b * psi) - params.m);
   const double dilatancy_coef = kSqrt2over3 * (gM * std::exp(params.n_d * psi) - params.m);
-  const double phi = sf_factor(params, p, l_m);
+  const double phi = sf_factor(constants, p, l_m);
   const Sym3 fabric_m = 0.5 * (start.fabric + end.fabric);
   const double A_d = params.A0 * phi * (1.0 + macaulay(fabric_m.cwiseProduct(n).sum()));
   const double D = A_d * (dilatancy_coef - alpha_n);
-  const double b0 = constants.b0_factor * phi * (1.0 - params.c_h * e_m) / sqrt_p;
   const double reversal_distance =
       std::max(alpha_n - trial.alpha_in.cwiseProduct(n).sum(), kReversalDistanceFloor);
-  const double h = b0 / reversal_distance;
+  const double h =
+      constants.b0_factor * phi * (1.0 - params.c_h * e_m) / (sqrt_p * reversal_distance);
   const double lode_weight = constants.lode_ratio * g;
   const double B = 1.0 + 1.5 * lode_weight * cos3theta;
   const double C = 3.0 * std::sqrt(1.5) * lode_weight;
@@ -418,10 +436,12 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
       converged = true;
       break;
     }
+    // df/dΔL = v : dv / |v| + sqrt(2/3) m K D; the step f / (df/dΔL) is written
+    // f |v| / (v : dv + sqrt(2/3) m K D |v|): one division per iteration.
     const Sym3 dv = pressure_rate * alpha_l - shear_rate - p_l * hardening_rate;
-    const double df = v.cwiseProduct(dv).sum() / v_norm + constants.cone * pressure_rate;
-    if (!(df < 0.0)) break;
-    d_lambda -= f / df;
+    const double df_scaled = v.cwiseProduct(dv).sum() + constants.cone * pressure_rate * v_norm;
+    if (!(df_scaled < 0.0)) break;
+    d_lambda -= f * v_norm / df_scaled;
   }
   // On a large sub-increment the line σ_trial − ΔL (2G R' + K D I) can miss the moving cone
   // (n at the trial far from n at the midpoint): the caller keeps the cutting-plane result.
@@ -433,35 +453,43 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
   // midpoint pass (unlike the cutting plane) a skew part of σ and α grows from sub-increment to
   // sub-increment (1e-13 → 65 Pa over the 512 sub-increments of a random 1 % increment, where
   // f then missed ε_f p): the updates are symmetrised.
-  State candidate = trial;
-  candidate.stress -= d_lambda * tensor::symmetrize(shear_rate);
-  candidate.stress.diagonal().array() -= d_lambda * pressure_rate;
-  candidate.alpha += d_lambda * tensor::symmetrize(hardening_rate);
-  candidate.stress = tensor::symmetrize(candidate.stress);
-  candidate.alpha = tensor::symmetrize(candidate.alpha);
+  // The result is built in locals, not in a copy of `trial`: `end`, the cutting-plane iterate
+  // from `trial`, differs from `trial` only in the five fields a return changes (σ, α, z,
+  // e_eq^p, l), and only those are written, on success.
+  Sym3 stress = trial.stress - d_lambda * tensor::symmetrize(shear_rate);
+  stress.diagonal().array() -= d_lambda * pressure_rate;
+  stress = tensor::symmetrize(stress);
+  const Sym3 alpha =
+      tensor::symmetrize(Sym3(trial.alpha + d_lambda * tensor::symmetrize(hardening_rate)));
   const double plastic_volumetric = d_lambda * D;
-  if (plastic_volumetric < 0.0) {
-    const double decay = std::exp(params.c_z * plastic_volumetric);
-    candidate.fabric = decay * candidate.fabric - ((1.0 - decay) * params.z_max) * n;
-  }
-  candidate.eq_plastic_strain += d_lambda * kSqrt2over3 * tensor::norm(R_dev);
-  if (params.sf && p < params.p_th) {
-    const double rate =
-        constants.cyclic_pressure_factor(candidate.p_in) * params.c_l * (1.0 - p / params.p_th);
-    candidate.liquefaction_factor =
-        grow_liquefaction_factor(candidate.liquefaction_factor, rate, params.n_l, d_lambda);
-  }
-  const double p_new = tensor::mean(candidate.stress);
-  if (!(p_new > 0.0) || !candidate.stress.allFinite()) return false;
+  const double p_new = tensor::mean(stress);
+  if (!(p_new > 0.0) || !stress.allFinite()) return false;
   bool cut_off = false;
   if (p_new < p_min) {
-    candidate.stress *= p_min / p_new;
+    stress *= p_min / p_new;
     cut_off = true;
     // Scaling σ at fixed α moves it off the surface: check, as the cutting plane's caller does.
-    if (!(std::abs(yield(constants, candidate)) <= yield_tolerance * p_min)) return false;
+    const double p_cut = tensor::mean(stress);
+    const double f_cut = std::sqrt((stress - p_cut * (alpha + Sym3::Identity())).squaredNorm()) -
+                         constants.cone * p_cut;
+    if (!(std::abs(f_cut) <= yield_tolerance * p_min)) return false;
   }
   // Otherwise σ and α are those of the last Newton iterate, where |f| ≤ 0.1 ε_f p.
-  end = candidate;
+  end.stress = stress;
+  end.alpha = alpha;
+  end.fabric = trial.fabric;
+  if (plastic_volumetric < 0.0) {
+    const double decay = std::exp(params.c_z * plastic_volumetric);
+    end.fabric = decay * trial.fabric - ((1.0 - decay) * params.z_max) * n;
+  }
+  end.eq_plastic_strain = trial.eq_plastic_strain + d_lambda * kSqrt2over3 * tensor::norm(R_dev);
+  end.liquefaction_factor = trial.liquefaction_factor;
+  if (params.sf && p < params.p_th) {
+    const double rate =
+        constants.cyclic_pressure_factor(trial.p_in) * params.c_l * (1.0 - p * constants.inv_p_th);
+    end.liquefaction_factor =
+        grow_liquefaction_factor(trial.liquefaction_factor, rate, params.n_l, d_lambda);
+  }
   flags.cut_off = flags.cut_off || cut_off;
   return true;
 }

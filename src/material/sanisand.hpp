@@ -134,6 +134,7 @@ struct SanisandConstants {
   double b0_factor;      ///< G0 h0' sqrt(p_at): b0 = b0_factor φ (1 − c_h e) / sqrt(p)
   double lode_ratio;     ///< (1 − c) / c
   double cone;           ///< sqrt(2/3) m
+  double inv_p_th;       ///< 1 / p_th
   /// p_cyc = (p_in / p_inr)^a for the p_in it was computed at (bit pattern): p_in changes only
   /// at a load reversal, while both passes of every liquefying sub-increment need p_cyc. The
   /// cache lives as long as one update call (the constants are built per call).
@@ -154,6 +155,8 @@ struct SanisandTraits {
                                 StepFlags& flags);
   static void begin_plastic(const Params&, const State& start, State& trial);
   static double yield(const Params& constants, const State& state);
+  /// One cutting-plane iteration from `state`; `f` must be yield(constants, state), as
+  /// integrate_substep passes it (the correction takes |s − p α| = f + sqrt(2/3) m p from it).
   static bool plastic_correction(const Params&, State&, double f, double p_min, StepFlags& flags);
   /// Second pass of PlasticKernel::midpoint: `end` enters as the first cutting-plane iterate
   /// from `trial` (elastic predictor with the reversal rules applied) and is replaced by the
