@@ -47,6 +47,16 @@ struct Run {
   double substeps_per_increment = 0;
   long unreliable = 0, cap_hits = 0, failed = 0;
   double cpu_us_per_increment = 0;
+  /// Per reversal: its increment, how far the controlled stress was short of the amplitude one
+  /// increment before and how far past it at the reversal [Pa]. A row whose error there is
+  /// larger than either reverses an increment early or late, which shifts the rest of the path.
+  std::vector<long> reversal_increment;
+  std::vector<double> short_before, past_at;
+  void reversed(long increment, double before, double at, double amplitude) {
+    reversal_increment.push_back(increment);
+    short_before.push_back(amplitude - before);
+    past_at.push_back(at - amplitude);
+  }
 };
 
 constexpr int kSampleEvery = 50;
@@ -82,7 +92,7 @@ Run cyclic_triaxial(const char* preset, bool sf, const IntegrationOptions& optio
   Run run;
   Counter counter;
   const std::clock_t started = std::clock();
-  double direction = 1.0, axial = 0.0;
+  double direction = 1.0, axial = 0.0, q_before = 0.0;
   for (long i = 0; i < 400000 && std::abs(axial) < 0.05; ++i) {
     const auto result = update(params, state, direction * axisymmetric(1e-5, -0.5e-5), options);
     counter.add(result.info);
@@ -97,9 +107,11 @@ Run cyclic_triaxial(const char* preset, bool sf, const IntegrationOptions& optio
       run.reversals_at_marker = run.reversals;
     }
     if (direction * q >= 114.2e3) {
+      run.reversed(i, direction * q_before, direction * q, 114.2e3);
       direction = -direction;
       ++run.reversals;
     }
+    q_before = q;
   }
   counter.into(run, started);
   run.p_end = tensor::mean(state.stress);
@@ -118,7 +130,7 @@ Run cyclic_dss(bool sf, const IntegrationOptions& options, int cycles_after) {
   Run run;
   Counter counter;
   const std::clock_t started = std::clock();
-  double direction = 1.0, gamma = 0.0;
+  double direction = 1.0, gamma = 0.0, tau_before = 0.0;
   for (long i = 0; run.reversals < 80 && std::abs(gamma) < 0.1 && i < 2000000; ++i) {
     const Sym3 d = tensor::from_components(0, 0, 0, 0, 0, 0.5 * direction * 1e-5);
     const auto result = update(params, state, d, options);
@@ -133,9 +145,11 @@ Run cyclic_dss(bool sf, const IntegrationOptions& options, int cycles_after) {
       run.reversals_at_marker = run.reversals;
     }
     if (direction * state.stress(0, 2) >= 0.174 * 102e3) {
+      run.reversed(i, direction * tau_before, direction * state.stress(0, 2), 0.174 * 102e3);
       direction = -direction;
       ++run.reversals;
     }
+    tau_before = state.stress(0, 2);
     if (cycles_after > 0 && run.marker >= 0 &&
         run.reversals >= run.reversals_at_marker + 2 * cycles_after)
       break;
@@ -222,6 +236,46 @@ struct Variant {
   IntegrationOptions options;
 };
 
+/// Near-ties of the closed loop: the reference's reversals where the controlled stress came
+/// closest to the amplitude (one increment before it, or at it), and where each row first
+/// reversed at a different increment. A margin of a few Pa turns an error of a few Pa into a
+/// reversal one increment off, worth ≈ 2e-3 p0 on the DSS (docs/material.md, "Reversal
+/// transient").
+void report_reversals(const std::vector<Variant>& variants, const std::vector<Run>& runs) {
+  const Run& reference = runs[0];
+  constexpr std::size_t kClosest = 4;
+  std::vector<std::size_t> order(reference.reversal_increment.size());
+  for (std::size_t j = 0; j < order.size(); ++j) order[j] = j;
+  const auto margin = [&](std::size_t j) {
+    return std::min(reference.short_before[j], reference.past_at[j]);
+  };
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return margin(a) < margin(b); });
+  std::printf("\nreference's reversals closest to the amplitude:");
+  for (std::size_t k = 0; k < std::min(kClosest, order.size()); ++k) {
+    const std::size_t j = order[k];
+    std::printf(" #%zu (increment %ld) %s by %.2f Pa;", j, reference.reversal_increment[j],
+                reference.short_before[j] < reference.past_at[j] ? "short one increment before"
+                                                                 : "past at it",
+                margin(j));
+  }
+  std::printf("\n\n| variant | first reversal at another increment than the reference's |\n");
+  std::printf("|---|---|\n");
+  for (std::size_t v = 1; v < runs.size(); ++v) {
+    const Run& r = runs[v];
+    const std::size_t n =
+        std::min(r.reversal_increment.size(), reference.reversal_increment.size());
+    std::size_t j = 0;
+    while (j < n && r.reversal_increment[j] == reference.reversal_increment[j]) ++j;
+    if (j < n) {
+      std::printf("| %s | #%zu, %+ld increments |\n", variants[v].label.c_str(), j,
+                  r.reversal_increment[j] - reference.reversal_increment[j]);
+    } else {
+      std::printf("| %s | none (%zu reversals) |\n", variants[v].label.c_str(), n);
+    }
+  }
+}
+
 void report(const char* workload, double scale, const std::vector<Variant>& variants,
             const std::vector<Run>& runs, const char* marker_name) {
   const Run& reference = runs[0];
@@ -249,6 +303,7 @@ void report(const char* workload, double scale, const std::vector<Variant>& vari
         path_difference(r, reference, reference.increments, scale), r.increments, r.p_end / 1e3,
         r.q_end / 1e3, r.l_end, phase_tolerant_difference(r, reference, scale));
   }
+  report_reversals(variants, runs);
   std::fflush(stdout);
 }
 }  // namespace
