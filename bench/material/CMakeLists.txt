@@ -19,3 +19,7 @@ liquefy_apply_flags(stiffness_probe)
 add_executable(state_hash state_hash.cpp)
 target_link_libraries(state_hash PRIVATE liquefy::material liquefy::io)
 liquefy_apply_flags(state_hash)
+
+add_executable(triaxial_probe triaxial_probe.cpp)
+target_link_libraries(triaxial_probe PRIVATE liquefy::material)
+liquefy_apply_flags(triaxial_probe)

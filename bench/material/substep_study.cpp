@@ -231,6 +231,11 @@ IntegrationOptions midpoint(double substep_tolerance, double floor_ratio = 0.03)
   return options;
 }
 
+IntegrationOptions with_rotation(IntegrationOptions options, double rotation_tolerance) {
+  options.rotation_tolerance = rotation_tolerance;
+  return options;
+}
+
 struct Variant {
   std::string label;
   IntegrationOptions options;
@@ -361,6 +366,16 @@ int main(int argc, char** argv) {
       {"midpoint ε_s 7e-3, floor 0.01 p_at", midpoint(7e-3, 0.01)},
       {"midpoint ε_s 1e-2, floor 0.01 p_at", midpoint(1e-2, 0.01)},
       {"midpoint ε_s 2e-2, floor 0.01 p_at", midpoint(2e-2, 0.01)},
+      {"midpoint ε_s 5e-2, floor 0.01, θ 0.3", with_rotation(midpoint(5e-2, 0.01), 0.3)},
+      {"midpoint ε_s 5e-2, floor 0.01, θ 0.2", with_rotation(midpoint(5e-2, 0.01), 0.2)},
+      {"midpoint ε_s 5e-2, floor 0.01, θ 0.1", with_rotation(midpoint(5e-2, 0.01), 0.1)},
+      {"midpoint ε_s 5e-2, floor 0.01, θ 0.05", with_rotation(midpoint(5e-2, 0.01), 0.05)},
+      {"midpoint ε_s 5e-2, floor 0.01, θ 0.04", with_rotation(midpoint(5e-2, 0.01), 0.04)},
+      {"midpoint ε_s 5e-2, floor 0.01, θ 0.03", with_rotation(midpoint(5e-2, 0.01), 0.03)},
+      {"midpoint ε_s 5e-2, floor 0.01, θ 0.02", with_rotation(midpoint(5e-2, 0.01), 0.02)},
+      {"midpoint ε_s 1e-2, floor 0.01, θ 0.03", with_rotation(midpoint(1e-2, 0.01), 0.03)},
+      {"midpoint ε_s 2e-3, floor 0.01", midpoint(2e-3, 0.01)},
+      {"midpoint ε_s 1.5e-3, floor 0.01", midpoint(1.5e-3, 0.01)},
   };
   if (accurate_reference) {
     std::swap(variants[0], variants[1]);

@@ -8,13 +8,16 @@
 //   using Params; using State;
 //   double pressure(const State&);
 //   double trial_stress_norm(const Params&, const State&, const Sym3& d_strain);
+//   double trial_rotation(const Params&, const State&, const Sym3& d_strain, double p_rule);
+//                                                 // |Δ(s − pα)_⊥n| / cone radius at p_rule
 //   bool elastic_predictor(const Params&, State& state, const Sym3& d_strain, double p_min,
 //                          StepFlags&);           // exact elastic step; false = cannot (halve)
 //   void begin_plastic(const Params&, const State& start, State& trial);  // reversal rules
 //   double yield(const Params&, const State&);    // f, same units as stress
 //   bool plastic_correction(const Params&, State&, double f, double p_min, StepFlags&);
 //   bool midpoint_correction(const Params&, const State& start, const State& trial,
-//                            State& end, double p_min, double yield_tolerance, StepFlags&);
+//                            const Sym3& d_strain, State& end, double p_min,
+//                            double yield_tolerance, StepFlags&);
 //                                                 // PlasticKernel::midpoint (second pass)
 //   Mat6 elastic_tangent(const Params&, const State&);
 //   Mat6 elastoplastic_tangent(const Params&, const State&);
@@ -92,8 +95,8 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
     // line from the trial misses the cone, or the return was ill-posed) the cutting plane goes
     // on and its converged, first-order result is kept.
     if (midpoint && iteration == 0 && !flags.normal_fallback &&
-        M::midpoint_correction(params, start, trial, state, p_min, options.yield_tolerance,
-                               flags)) {
+        M::midpoint_correction(params, start, trial, d_strain, state, p_min,
+                               options.yield_tolerance, flags)) {
       info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
       return true;
     }
@@ -121,8 +124,15 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
   const double p_start = M::pressure(start);
   bool cap_hit = false;
   const double p_rule = std::max(p_start, options.substep_floor_ratio * p_at);
-  const int k = substep_count(M::trial_stress_norm(params, start, d_strain), p_rule,
-                              options.substep_tolerance, options.max_substeps, cap_hit);
+  int k = substep_count(M::trial_stress_norm(params, start, d_strain), p_rule,
+                        options.substep_tolerance, options.max_substeps, cap_hit);
+  if (options.rotation_tolerance < std::numeric_limits<double>::infinity()) {
+    bool rotation_cap_hit = false;
+    k = std::max(k,
+                 substep_count(M::trial_rotation(params, start, d_strain, p_rule), 1.0,
+                               options.rotation_tolerance, options.max_substeps, rotation_cap_hit));
+    cap_hit = cap_hit || rotation_cap_hit;
+  }
   info.substep_cap_hit = cap_hit;
   info.substep_floor_applied = p_rule > p_start;
 

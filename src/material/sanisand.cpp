@@ -211,6 +211,23 @@ double SanisandTraits::trial_stress_norm(const Params& constants, const State& s
   return std::sqrt(4.0 * G * G * deviatoric * deviatoric + 3.0 * dp * dp);
 }
 
+double SanisandTraits::trial_rotation(const Params& constants, const State& state,
+                                      const Sym3& d_strain, double p_rule) {
+  const double p = tensor::mean(state.stress);
+  const double G = constants.shear_factor * void_ratio_stiffness(state.void_ratio) * std::sqrt(p);
+  const double dp = constants.bulk_to_shear * G * d_strain.trace();
+  // The trial moves s − pα (α frozen) by 2G Δe − Δp α; only its part across n rotates n.
+  const Sym3 move = (2.0 * G) * tensor::deviator(d_strain) - dp * state.alpha;
+  const Sym3 distance = state.stress - p * (state.alpha + Sym3::Identity());
+  const double distance_norm = std::sqrt(distance.squaredNorm());
+  double across = std::sqrt(move.squaredNorm());
+  if (distance_norm > 0.0) {
+    const double along = move.cwiseProduct(distance).sum() / distance_norm;
+    across = std::sqrt(std::max(across * across - along * along, 0.0));
+  }
+  return across / (constants.cone * p_rule);
+}
+
 bool SanisandTraits::elastic_predictor(const Params& constants, State& state, const Sym3& d_strain,
                                        double p_min, StepFlags& flags) {
   const SanisandParams& params = *constants.params;
@@ -365,8 +382,8 @@ bool SanisandTraits::plastic_correction(const Params& constants, State& state, d
 }
 
 bool SanisandTraits::midpoint_correction(const Params& constants, const State& start,
-                                         const State& trial, State& end, double p_min,
-                                         double yield_tolerance, StepFlags& flags) {
+                                         const State& trial, const Sym3& d_strain, State& end,
+                                         double p_min, double yield_tolerance, StepFlags& flags) {
   const SanisandParams& params = *constants.params;
   // The cutting plane takes n, R, h, D at the trial and the iterates: when the trial leaves
   // the narrow cone sideways (simple shear: |r − α| = sqrt(2/3) m, a few per cent) n at the
@@ -413,10 +430,23 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
   // f(ΔL) = |s − p α| − sqrt(2/3) m p is a scalar equation, solved by Newton from the
   // cutting plane's linearisation at the midpoint.
   const Sym3 shear_rate = (2.0 * G) * R_dev;
-  const double pressure_rate = K * D;
   const Sym3 hardening_rate = (2.0 / 3.0 * h) * (bound_coef * n - alpha_m);
-  const Sym3 s_trial = tensor::deviator(trial.stress);
+  // The elastic part is taken at the midpoint too. The exact elastic predictor integrates
+  // sqrt(p) along the *elastic* path, but in a plastic step p moves by −K D ΔL (undrained
+  // triaxial: tens of kPa per cycle), so 2G Δe with G at the trial's p is off by
+  // 2 (G_m − G_trial) Δe = O(h²) per sub-increment: a first-order global error, independent of
+  // the rotation of n (cyclic triaxial DM04 at one sub-increment per 1e-5 increment: 2.3e-4 p0
+  // off an accurate path; 7e-6 with the midpoint modulus; docs/material.md). Deviatoric:
+  // s = s_0 + 2 G_m Δe. Volumetric: sqrt(p) changes by (K/(2 sqrt p))(Δεv − ΔL D) at fixed e,
+  // so the plastic part of Δp is ΔL D times K at the mean of sqrt(p) over the trial and the
+  // predicted end (the elastic part, in p_trial, is exact).
+  const Sym3 s_trial = tensor::deviator(start.stress) + (2.0 * G) * tensor::deviator(d_strain);
   const double p_trial = tensor::mean(trial.stress);
+  const double p_end = tensor::mean(end.stress);
+  if (!(p_end > 0.0)) return false;
+  const double pressure_rate = constants.bulk_to_shear * constants.shear_factor *
+                               void_ratio_stiffness(e_m) * 0.5 *
+                               (std::sqrt(p_trial) + std::sqrt(p_end)) * D;
   const double K_p = 2.0 / 3.0 * p * h * (bound_coef - alpha_n);
   const double df_Ce_R = 2.0 * G * (B - C * tr_n3) - K * D * (alpha_n + constants.cone);
   const double denominator = df_Ce_R + K_p;
@@ -456,8 +486,8 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
   // The result is built in locals, not in a copy of `trial`: `end`, the cutting-plane iterate
   // from `trial`, differs from `trial` only in the five fields a return changes (σ, α, z,
   // e_eq^p, l), and only those are written, on success.
-  Sym3 stress = trial.stress - d_lambda * tensor::symmetrize(shear_rate);
-  stress.diagonal().array() -= d_lambda * pressure_rate;
+  Sym3 stress = s_trial - d_lambda * tensor::symmetrize(shear_rate);
+  stress.diagonal().array() += p_trial - d_lambda * pressure_rate;
   stress = tensor::symmetrize(stress);
   const Sym3 alpha =
       tensor::symmetrize(Sym3(trial.alpha + d_lambda * tensor::symmetrize(hardening_rate)));

@@ -151,6 +151,7 @@ struct SanisandTraits {
   using State = SanisandState;
   static double pressure(const State& state) { return tensor::mean(state.stress); }
   static double trial_stress_norm(const Params&, const State&, const Sym3& d_strain);
+  static double trial_rotation(const Params&, const State&, const Sym3& d_strain, double p_rule);
   static bool elastic_predictor(const Params&, State&, const Sym3& d_strain, double p_min,
                                 StepFlags& flags);
   static void begin_plastic(const Params&, const State& start, State& trial);
@@ -159,11 +160,13 @@ struct SanisandTraits {
   /// integrate_substep passes it (the correction takes |s − p α| = f + sqrt(2/3) m p from it).
   static bool plastic_correction(const Params&, State&, double f, double p_min, StepFlags& flags);
   /// Second pass of PlasticKernel::midpoint: `end` enters as the first cutting-plane iterate
-  /// from `trial` (elastic predictor with the reversal rules applied) and is replaced by the
-  /// return of `trial` with the flow quantities frozen at the midpoint of `start` and `end`,
-  /// ΔL from f = 0 (Newton). False (and `end` unchanged) when that return does not converge.
-  static bool midpoint_correction(const Params&, const State& start, const State& trial, State& end,
-                                  double p_min, double yield_tolerance, StepFlags& flags);
+  /// from `trial` (elastic predictor of `d_strain` with the reversal rules applied) and is
+  /// replaced by the return with the elastic moduli and the flow quantities frozen at the
+  /// midpoint of `start` and `end`, ΔL from f = 0 (Newton). False (and `end` unchanged) when
+  /// that return does not converge.
+  static bool midpoint_correction(const Params&, const State& start, const State& trial,
+                                  const Sym3& d_strain, State& end, double p_min,
+                                  double yield_tolerance, StepFlags& flags);
   static Mat6 elastic_tangent(const Params&, const State&);
   static Mat6 elastoplastic_tangent(const Params&, const State&);
   /// Step-doubling error measure in stress units: |Δσ| or p |Δα| (a back-stress error is a

@@ -3,6 +3,7 @@
 // a status the caller must look at, counters, and an optional tangent.
 
 #include <cstdint>
+#include <limits>
 
 #include "core/sym3.hpp"
 
@@ -57,6 +58,10 @@ struct IntegrationOptions {
   /// the absolute tolerance below it, ε_s p_floor ≈ 3 Pa, that of the former default (ε_s 1e-3,
   /// floor 0.03): with 0.03 at ε_s 3e-3 the post-liquefaction path was 3.6 times less accurate.
   double substep_floor_ratio = 0.01;
+  /// θ: second bound of the pressure rule in the cone's own scale, |Δ(s − pα)_⊥n|/k ≤ θ r_cone
+  /// with r_cone = sqrt(2/3) m max(p, p_floor): the part of the deviatoric trial increment
+  /// across the loading direction n, which rotates n at the trial (inf disables).
+  double rotation_tolerance = std::numeric_limits<double>::infinity();
   int max_iterations = 50;  ///< cutting-plane iterations before halving
   TangentKind tangent = TangentKind::none;
   SubsteppingRule substepping = SubsteppingRule::pressure_rule;
