@@ -121,6 +121,21 @@ const IntegrationOptions kMidpointLoose{.substep_tolerance = 7e-3,
                                         .substep_floor_ratio = 0.03,
                                         .kernel = PlasticKernel::midpoint};
 
+// The midpoint kernel with the pressure rule loosened to ε_s = 5e-2 (the cyclic triaxials: one
+// sub-increment per increment since the kernel takes the elastic moduli at the midpoint) and
+// the rotation bound θ in the cone's scale (the simple-shear error: n rotated at the trial),
+// floor 0.01 p_at (docs/material.md, "Sub-increments where they buy accuracy").
+const IntegrationOptions kRotation4e2{.substep_tolerance = 5e-2,
+                                      .yield_tolerance = 1e-9,
+                                      .substep_floor_ratio = 0.01,
+                                      .rotation_tolerance = 0.04,
+                                      .kernel = PlasticKernel::midpoint};
+const IntegrationOptions kRotation3e2{.substep_tolerance = 5e-2,
+                                      .yield_tolerance = 1e-9,
+                                      .substep_floor_ratio = 0.01,
+                                      .rotation_tolerance = 0.03,
+                                      .kernel = PlasticKernel::midpoint};
+
 // One row per workload and option set, named <workload><suffix>. `only` limits a set to the
 // workloads whose names it lists (empty: all).
 struct RowSet {
@@ -143,6 +158,8 @@ const RowSet kRowSets[] = {
     // since 13 Dec 2026; docs/material.md "Why the default changed"): what a lab or continuum
     // run that sets no [integration] key gets.
     {"_Default", IntegrationOptions{}, {}},
+    {"_Rotation4e2", kRotation4e2, {}},
+    {"_Rotation3e2", kRotation3e2, {}},
 };
 
 [[maybe_unused]] const bool kRegistered = [] {

@@ -342,6 +342,8 @@ LabCase read_lab_case(io::TableReader& root) {
     o.max_iterations = static_cast<int>(integration->integer("max_iterations", 1, 100000, o.max_iterations));
     o.substep_floor_ratio =
         integration->real("substep_floor_ratio", io::Range::non_negative(), o.substep_floor_ratio);
+    o.rotation_tolerance =
+        integration->real("rotation_tolerance", io::Range::positive(), o.rotation_tolerance);
     o.substepping = integration->choice("substepping", {"pressure_rule", "error_controlled"},
                                         "pressure_rule") == "error_controlled"
                         ? material::SubsteppingRule::error_controlled

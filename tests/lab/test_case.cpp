@@ -4,6 +4,7 @@
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -109,7 +110,18 @@ TEST(LabCase, IntegrationDefaultsFollowTheLibrary) {
     EXPECT_EQ(c.test.integration.kernel, library.kernel) << table;
     EXPECT_EQ(c.test.integration.substep_tolerance, library.substep_tolerance) << table;
     EXPECT_EQ(c.test.integration.substep_floor_ratio, library.substep_floor_ratio) << table;
+    EXPECT_EQ(c.test.integration.rotation_tolerance, library.rotation_tolerance) << table;
   }
+  const LabCase midpoint_3e3 = parse(kDss + R"(
+[integration]
+substep_tolerance = 3e-3
+rotation_tolerance = inf
+)");
+  EXPECT_EQ(midpoint_3e3.test.integration.substep_tolerance, 3e-3);
+  EXPECT_EQ(midpoint_3e3.test.integration.rotation_tolerance,
+            std::numeric_limits<double>::infinity());
+  const LabCase rotation = parse(kDss + "[integration]\nrotation_tolerance = 0.02\n");
+  EXPECT_EQ(rotation.test.integration.rotation_tolerance, 0.02);
   const LabCase former = parse(kDss + R"(
 [integration]
 kernel = "cutting_plane"
