@@ -95,6 +95,7 @@ void replay(benchmark::State& bench, const Workload& w,
 const IntegrationOptions kLoose{.substep_tolerance = 1e-2,
                                 .yield_tolerance = 1e-9,
                                 .substep_floor_ratio = 0.03,
+                                .rotation_tolerance = kNoRotationBound,
                                 .kernel = PlasticKernel::cutting_plane};
 // The error-controlled (step-doubling) option at its default tolerance 1e-7, the loosest that
 // is as accurate as the pressure rule on all the cyclic workloads (docs/material.md,
@@ -102,6 +103,7 @@ const IntegrationOptions kLoose{.substep_tolerance = 1e-2,
 const IntegrationOptions kErrorControlled{.substep_tolerance = 1e-3,
                                           .yield_tolerance = 1e-9,
                                           .substep_floor_ratio = 0.03,
+                                          .rotation_tolerance = kNoRotationBound,
                                           .substepping = SubsteppingRule::error_controlled,
                                           .error_tolerance = 1e-7,
                                           .kernel = PlasticKernel::cutting_plane};
@@ -111,6 +113,7 @@ const IntegrationOptions kErrorControlled{.substep_tolerance = 1e-3,
 const IntegrationOptions kMidpoint{.substep_tolerance = 3e-3,
                                    .yield_tolerance = 1e-9,
                                    .substep_floor_ratio = 0.03,
+                                   .rotation_tolerance = kNoRotationBound,
                                    .kernel = PlasticKernel::midpoint};
 // The midpoint kernel at ε_s = 7e-3: within the accuracy bar on the cyclic triaxials and the Sf
 // DSS; on the reference DSS one reversal comes one increment early, as under the former default
@@ -119,17 +122,25 @@ const IntegrationOptions kMidpoint{.substep_tolerance = 3e-3,
 const IntegrationOptions kMidpointLoose{.substep_tolerance = 7e-3,
                                         .yield_tolerance = 1e-9,
                                         .substep_floor_ratio = 0.03,
+                                        .rotation_tolerance = kNoRotationBound,
                                         .kernel = PlasticKernel::midpoint};
 
-// The midpoint kernel with the pressure rule loosened to ε_s = 5e-2 (the cyclic triaxials: one
-// sub-increment per increment since the kernel takes the elastic moduli at the midpoint) and
-// the rotation bound θ in the cone's scale (the simple-shear error: n rotated at the trial),
-// floor 0.01 p_at (docs/material.md, "Sub-increments where they buy accuracy").
-const IntegrationOptions kRotation4e2{.substep_tolerance = 5e-2,
+// The midpoint kernel with the pressure rule loosened to ε_s = 2e-2 (the cyclic triaxials:
+// about one sub-increment per increment since the kernel takes the elastic moduli at the midpoint)
+// and the rotation bound θ in the cone's scale (the simple-shear error: n rotated at the trial),
+// floor 0.01 p_at (docs/material.md, "Sub-increments where they buy accuracy"); the 3e2 row
+// at θ 0.03 and ε_s 5e-2.
+const IntegrationOptions kRotation4e2{.substep_tolerance = 2e-2,
                                       .yield_tolerance = 1e-9,
                                       .substep_floor_ratio = 0.01,
                                       .rotation_tolerance = 0.04,
                                       .kernel = PlasticKernel::midpoint};
+// The default before the rotation bound (midpoint kernel, ε_s 3e-3, floor 0.01 p_at), named.
+const IntegrationOptions kMidpoint3e3Floor001{.substep_tolerance = 3e-3,
+                                              .yield_tolerance = 1e-9,
+                                              .substep_floor_ratio = 0.01,
+                                              .rotation_tolerance = kNoRotationBound,
+                                              .kernel = PlasticKernel::midpoint};
 const IntegrationOptions kRotation3e2{.substep_tolerance = 5e-2,
                                       .yield_tolerance = 1e-9,
                                       .substep_floor_ratio = 0.01,
@@ -154,10 +165,11 @@ const RowSet kRowSets[] = {
       "CyclicTriaxial_ToyouraDM04", "CyclicTriaxial_ToyouraSf", "CyclicDSS_OttawaReference"}},
     {"_Midpoint", kMidpoint, {}},
     {"_Midpoint7e3", kMidpointLoose, {}},
-    // The library's default IntegrationOptions{} (midpoint kernel, ε_s = 3e-3, floor 0.01 p_at
-    // since 13 Dec 2026; docs/material.md "Why the default changed"): what a lab or continuum
-    // run that sets no [integration] key gets.
+    // The library's default IntegrationOptions{} (midpoint kernel, ε_s 2e-2, θ 0.04, floor
+    // 0.01 p_at; docs/material.md "Sub-increments where they buy accuracy"): what a lab or
+    // continuum run that sets no [integration] key gets.
     {"_Default", IntegrationOptions{}, {}},
+    {"_Midpoint3e3Floor001", kMidpoint3e3Floor001, {}},
     {"_Rotation4e2", kRotation4e2, {}},
     {"_Rotation3e2", kRotation3e2, {}},
 };

@@ -200,6 +200,7 @@ double phase_tolerant_difference(const Run& a, const Run& reference, double scal
 // 0.01 p_at) is itself one of the rows, and the study's reference is the cutting plane.
 IntegrationOptions cutting_plane(double substep_tolerance, double floor_ratio) {
   IntegrationOptions options;
+  options.rotation_tolerance = std::numeric_limits<double>::infinity();  // predates it
   options.kernel = PlasticKernel::cutting_plane;
   options.substep_tolerance = substep_tolerance;
   options.substep_floor_ratio = floor_ratio;
@@ -225,6 +226,7 @@ IntegrationOptions controlled(double tolerance) {
 
 IntegrationOptions midpoint(double substep_tolerance, double floor_ratio = 0.03) {
   IntegrationOptions options;
+  options.rotation_tolerance = std::numeric_limits<double>::infinity();  // predates it
   options.kernel = PlasticKernel::midpoint;
   options.substep_tolerance = substep_tolerance;
   options.substep_floor_ratio = floor_ratio;
@@ -354,7 +356,7 @@ int main(int argc, char** argv) {
       {"midpoint ε_s 1e-3", midpoint(1e-3)},
       {"midpoint ε_s 3e-3", midpoint(3e-3)},
       // Same absolute tolerance below the floor as the default (ε_s p_floor = 3 Pa).
-      {"midpoint ε_s 3e-3, floor 0.01 p_at (default)", midpoint(3e-3, 0.01)},
+      {"midpoint ε_s 3e-3, floor 0.01 p_at (previous default)", midpoint(3e-3, 0.01)},
       {"midpoint ε_s 5e-3", midpoint(5e-3)},
       {"midpoint ε_s 7e-3", midpoint(7e-3)},
       {"midpoint ε_s 1e-2", midpoint(1e-2)},
@@ -371,6 +373,8 @@ int main(int argc, char** argv) {
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.1", with_rotation(midpoint(5e-2, 0.01), 0.1)},
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.05", with_rotation(midpoint(5e-2, 0.01), 0.05)},
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.04", with_rotation(midpoint(5e-2, 0.01), 0.04)},
+      {"midpoint ε_s 2e-2, floor 0.01, θ 0.04 (default)",
+       with_rotation(midpoint(2e-2, 0.01), 0.04)},
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.03", with_rotation(midpoint(5e-2, 0.01), 0.03)},
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.02", with_rotation(midpoint(5e-2, 0.01), 0.02)},
       {"midpoint ε_s 1e-2, floor 0.01, θ 0.03", with_rotation(midpoint(1e-2, 0.01), 0.03)},

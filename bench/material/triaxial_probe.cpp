@@ -1,13 +1,24 @@
-// Scratch diagnostic: where the cyclic triaxial's path error comes from.
-// Records the closed-loop DM04 (or Sf) cyclic triaxial with a reference option set, replays its
-// strain history open-loop with a candidate, and for every increment integrates one increment
-// from the reference state with the candidate (local error per increment), binned by category.
+// Where a cyclic workload's path error comes from (docs/material.md, "Sub-increments where they
+// buy accuracy"): records the closed-loop cyclic triaxial of bench_material (Toyoura DM04, or the
+// Sf set with --sf; --dss: the Ottawa reference DSS, 10 cycles) with a reference option set,
+// replays its strain history open-loop with a candidate (the worst path difference per
+// half-cycle: integration error only, no reversal timing), and integrates every increment once
+// from the reference state with the candidate: the local error of a whole increment, summed by
+// kind of increment (elastic, plastic, with a load reversal, elastic-to-plastic transition), by
+// sub-steps and by p.
+//
+//   build/release/bench/material/triaxial_probe [--sf | --dss] [--eps ε_s] [--floor ratio]
+//       [--theta θ] [--cp] [--ref-mid] [--ref-eps ε_s]
+// Candidate: midpoint kernel at --eps (default 2e-2), floor 0.01 p_at, no rotation bound unless
+// --theta (--cp: cutting plane). Reference: cutting plane (--ref-mid: midpoint) at --ref-eps
+// (default 1e-4), no floor.
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -29,6 +40,7 @@ IntegrationOptions opts(PlasticKernel k, double eps, double floor) {
   o.kernel = k;
   o.substep_tolerance = eps;
   o.substep_floor_ratio = floor;
+  o.rotation_tolerance = std::numeric_limits<double>::infinity();
   return o;
 }
 }  // namespace
@@ -37,6 +49,7 @@ int main(int argc, char** argv) {
   bool sf = false;
   double eps = 2e-2, floor_ratio = 0.01;
   double ref_eps = 1e-4;
+  double theta = std::numeric_limits<double>::infinity();
   bool cp = false;
   bool dss = false;
   bool ref_mid = false;
@@ -47,6 +60,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--ref-mid")) ref_mid = true;
     if (!std::strcmp(argv[i], "--eps") && i + 1 < argc) eps = std::atof(argv[++i]);
     if (!std::strcmp(argv[i], "--floor") && i + 1 < argc) floor_ratio = std::atof(argv[++i]);
+    if (!std::strcmp(argv[i], "--theta") && i + 1 < argc) theta = std::atof(argv[++i]);
     if (!std::strcmp(argv[i], "--ref-eps") && i + 1 < argc) ref_eps = std::atof(argv[++i]);
   }
   const SanisandParams params =
@@ -54,8 +68,9 @@ int main(int argc, char** argv) {
           : sanisand_from_table(sf ? "toyoura" : "toyoura-dm04", {}, {.sf = sf});
   const IntegrationOptions ref =
       opts(ref_mid ? PlasticKernel::midpoint : PlasticKernel::cutting_plane, ref_eps, 0.0);
-  const IntegrationOptions cand =
+  IntegrationOptions cand =
       opts(cp ? PlasticKernel::cutting_plane : PlasticKernel::midpoint, eps, floor_ratio);
+  cand.rotation_tolerance = theta;
   const double p0 = dss ? 102e3 : 293e3;
   SanisandState state =
       dss ? sanisand_initial_state(params, tensor::from_components(51e3, 51e3, 102e3, 0, 0, 0),
@@ -159,7 +174,7 @@ int main(int argc, char** argv) {
       "|\n|---|---|---|---|---|---|\n");
   for (auto& [k, v] : cats)
     std::printf("| %s | %ld | %.3e | %.3e | %.3e | %.2f |\n", k.c_str(), v.count, v.sum_dq,
-                v.sum_dp, v.sum_abs, v.substeps / v.count);
+                v.sum_dp, v.sum_abs, v.substeps / static_cast<double>(v.count));
   std::printf("\n| sub-steps | incr | Σ dq/p0 | Σ dp/p0 | Σ|err| |\n|---|---|---|---|---|\n");
   for (auto& [k, v] : by_k)
     std::printf("| %d | %ld | %.3e | %.3e | %.3e |\n", k, v.count, v.sum_dq, v.sum_dp, v.sum_abs);
@@ -168,6 +183,6 @@ int main(int argc, char** argv) {
       "|\n|---|---|---|---|---|---|\n");
   for (auto& [k, v] : by_p)
     std::printf("| %d | %ld | %.3e | %.3e | %.3e | %.2f |\n", k, v.count, v.sum_dq, v.sum_dp,
-                v.sum_abs, v.substeps / v.count);
+                v.sum_abs, v.substeps / static_cast<double>(v.count));
   return 0;
 }

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -21,11 +22,16 @@ struct Workload {
   std::vector<Sym3> increments;
 };
 
+/// Option sets that predate the rotation bound (IntegrationOptions::rotation_tolerance) name its
+/// absence.
+inline constexpr double kNoRotationBound = std::numeric_limits<double>::infinity();
+
 /// The options every history is recorded with and the plain rows replay with: written out so
 /// that a change of the IntegrationOptions defaults does not change what is measured.
 inline const IntegrationOptions kCuttingPlane{.substep_tolerance = 1e-3,
                                               .yield_tolerance = 1e-9,
                                               .substep_floor_ratio = 0.03,
+                                              .rotation_tolerance = kNoRotationBound,
                                               .kernel = PlasticKernel::cutting_plane};
 
 inline IntegrationOptions with_tangent(IntegrationOptions options) {

@@ -126,7 +126,9 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
   const double p_rule = std::max(p_start, options.substep_floor_ratio * p_at);
   int k = substep_count(M::trial_stress_norm(params, start, d_strain), p_rule,
                         options.substep_tolerance, options.max_substeps, cap_hit);
-  if (options.rotation_tolerance < std::numeric_limits<double>::infinity()) {
+  // The rotation bound is a second bound of the same rule: ε_s = inf still disables sub-stepping.
+  if (options.substep_tolerance < std::numeric_limits<double>::infinity() &&
+      options.rotation_tolerance < std::numeric_limits<double>::infinity()) {
     bool rotation_cap_hit = false;
     k = std::max(k,
                  substep_count(M::trial_rotation(params, start, d_strain, p_rule), 1.0,

@@ -220,11 +220,11 @@ double SanisandTraits::trial_rotation(const Params& constants, const State& stat
   const Sym3 move = (2.0 * G) * tensor::deviator(d_strain) - dp * state.alpha;
   const Sym3 distance = state.stress - p * (state.alpha + Sym3::Identity());
   const double distance_norm = std::sqrt(distance.squaredNorm());
-  double across = std::sqrt(move.squaredNorm());
-  if (distance_norm > 0.0) {
-    const double along = move.cwiseProduct(distance).sum() / distance_norm;
-    across = std::sqrt(std::max(across * across - along * along, 0.0));
-  }
+  // On the cone's axis (s = pα, every initial state) n is not defined yet: the trial itself sets
+  // it, so nothing rotates.
+  if (!(distance_norm > 0.0)) return 0.0;
+  const double along = move.cwiseProduct(distance).sum() / distance_norm;
+  const double across = std::sqrt(std::max(move.squaredNorm() - along * along, 0.0));
   return across / (constants.cone * p_rule);
 }
 

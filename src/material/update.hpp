@@ -45,23 +45,28 @@ enum class PlasticKernel : std::uint8_t {
 
 /// Integration controls shared by all models (spec 01, "Integration algorithm").
 struct IntegrationOptions {
-  /// ε_s: |Δσ_trial| ≤ ε_s p per sub-increment (inf disables). 3e-3 with the midpoint kernel
-  /// is more accurate than the cutting plane at 1e-3 on every workload of the study, with ~2–3
-  /// times fewer sub-increments (docs/material.md, "Local error of a sub-increment").
-  double substep_tolerance = 3e-3;
+  /// ε_s: |Δσ_trial| ≤ ε_s max(p, p_floor) per sub-increment (inf disables). With the midpoint
+  /// kernel (elastic moduli and flow quantities at the midpoint) the size of the trial along n
+  /// costs little accuracy: 5e-2 gives one sub-increment per 1e-5 increment on the cyclic
+  /// triaxials within the accuracy bar; the simple-shear error is the rotation of n, bounded by
+  /// rotation_tolerance (docs/material.md, "Sub-increments where they buy accuracy").
+  double substep_tolerance = 2e-2;
   double yield_tolerance = 1e-9;   ///< ε_f: |f|/p accepted by the cutting-plane return
   double low_stress_ratio = 1e-4;  ///< ε_m: p_min = ε_m p_at
   int max_substeps = 65536;        ///< cap on pressure-dependent sub-stepping
-  /// Pressure floor of the sub-stepping rule as a ratio of p_at: |Δσ_trial| ≤ ε_s max(p, floor).
-  /// Under the spec's plain rule (0) k grows like 1/sqrt(p) near the apex; the floor caps that
-  /// growth (docs/material.md, "Sub-stepping near the apex"). The default 0.01 (≈ 1 kPa) keeps
-  /// the absolute tolerance below it, ε_s p_floor ≈ 3 Pa, that of the former default (ε_s 1e-3,
-  /// floor 0.03): with 0.03 at ε_s 3e-3 the post-liquefaction path was 3.6 times less accurate.
+  /// Pressure floor of the sub-stepping rule as a ratio of p_at: |Δσ_trial| ≤ ε_s max(p, floor)
+  /// and the cone radius of the rotation bound at max(p, floor). Under the spec's plain rule (0)
+  /// k grows like 1/sqrt(p) near the apex; the floor caps that growth (docs/material.md,
+  /// "Sub-stepping near the apex"). 0.01 (≈ 1 kPa): with 0.02 or 0.03 the post-liquefaction Sf
+  /// DSS is 7–11 times further from the accurate reference (the rotation bound binds there).
   double substep_floor_ratio = 0.01;
   /// θ: second bound of the pressure rule in the cone's own scale, |Δ(s − pα)_⊥n|/k ≤ θ r_cone
   /// with r_cone = sqrt(2/3) m max(p, p_floor): the part of the deviatoric trial increment
-  /// across the loading direction n, which rotates n at the trial (inf disables).
-  double rotation_tolerance = std::numeric_limits<double>::infinity();
+  /// across the loading direction n, which rotates n at the trial and sets the midpoint
+  /// kernel's error in simple shear (inf disables; the midpoint kernel at ε_s 3e-3 without it
+  /// was the default before). 0.04 keeps the reference cyclic DSS's reversals those of the
+  /// accurate reference (0.05 moves one by an increment).
+  double rotation_tolerance = 0.04;
   int max_iterations = 50;  ///< cutting-plane iterations before halving
   TangentKind tangent = TangentKind::none;
   SubsteppingRule substepping = SubsteppingRule::pressure_rule;

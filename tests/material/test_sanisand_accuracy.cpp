@@ -19,8 +19,10 @@ constexpr double kNoSubstepping = std::numeric_limits<double>::infinity();
 
 /// The former default (cutting plane, ε_s = 1e-3, floor 0.03 p_at), named so that the tests
 /// that guard the cutting plane do not follow the library's default.
-constexpr IntegrationOptions kCuttingPlane{
-    .substep_tolerance = 1e-3, .substep_floor_ratio = 0.03, .kernel = PlasticKernel::cutting_plane};
+constexpr IntegrationOptions kCuttingPlane{.substep_tolerance = 1e-3,
+                                           .substep_floor_ratio = 0.03,
+                                           .rotation_tolerance = kNoSubstepping,
+                                           .kernel = PlasticKernel::cutting_plane};
 
 /// The cutting plane at another ε_s (floor 0.03 p_at, as in the studies).
 IntegrationOptions cutting_plane(double substep_tolerance) {
@@ -29,9 +31,18 @@ IntegrationOptions cutting_plane(double substep_tolerance) {
   return options;
 }
 
+/// The midpoint kernel at ε_s 3e-3, floor 0.01 p_at (the default from 13 Dec 2026 08:00 until the
+/// rotation bound), named.
+constexpr IntegrationOptions kMidpoint3e3{.substep_tolerance = 3e-3,
+                                          .substep_floor_ratio = 0.01,
+                                          .rotation_tolerance = kNoSubstepping,
+                                          .kernel = PlasticKernel::midpoint};
+
 /// The current default, spelled out: the guards below check these values, not `{}`.
-constexpr IntegrationOptions kMidpointDefault{
-    .substep_tolerance = 3e-3, .substep_floor_ratio = 0.01, .kernel = PlasticKernel::midpoint};
+constexpr IntegrationOptions kDefault{.substep_tolerance = 2e-2,
+                                      .substep_floor_ratio = 0.01,
+                                      .rotation_tolerance = 0.04,
+                                      .kernel = PlasticKernel::midpoint};
 
 /// Stress after one axisymmetric increment (Δε_a axial, Δε_r radial) from `start`.
 Sym3 one_increment(const SanisandParams& params, const SanisandState& start, double d_axial,
@@ -253,16 +264,16 @@ TEST(SanisandAccuracy, SubstepFloorMatchesPlainRuleOnCyclicDss) {
   EXPECT_LT(floored.substeps, plain.substeps);
 }
 
-// The same guard for the default (midpoint, ε_s 3e-3, floor 0.01 p_at), against the cutting
-// plane at ε_s = 1e-4 without a floor (the study's reference): same increment at |γ| = 3 %
-// (the former default is 2 increments off), path within 1e-4 p0 and closer than the former
-// default's, with fewer sub-increments than it. docs/material.md, "Local error of a
-// sub-increment".
+// The same guard for the default (midpoint, ε_s 5e-2, θ 0.04, floor 0.01 p_at), against the
+// cutting plane at ε_s = 1e-4 without a floor (the study's reference): same increment at
+// |γ| = 3 % (the cutting plane at 1e-3 is 2 increments off), path within 1e-4 p0 and closer than
+// the cutting plane's at 1e-3, with fewer sub-increments than it. docs/material.md, "Sub-increments
+// where they buy accuracy".
 TEST(SanisandAccuracy, DefaultMatchesAccurateReferenceOnCyclicDss) {
   IntegrationOptions accurate = cutting_plane(1e-4);
   accurate.substep_floor_ratio = 0.0;
   const DssRun reference = cyclic_dss_to_3_percent(accurate);
-  const DssRun chosen = cyclic_dss_to_3_percent(kMidpointDefault);
+  const DssRun chosen = cyclic_dss_to_3_percent(kDefault);
   const DssRun former = cyclic_dss_to_3_percent(kCuttingPlane);
   ASSERT_GT(reference.increments_to_3_percent, 0);
   auto worst = [&](const DssRun& run) {
@@ -285,27 +296,100 @@ TEST(SanisandAccuracy, DefaultMatchesAccurateReferenceOnCyclicDss) {
   EXPECT_LT(chosen.substeps, former.substeps);
 }
 
-// The library's default is the combination the guards in this file check.
-TEST(SanisandAccuracy, DefaultIsTheMidpointKernelAt3e3) {
-  const IntegrationOptions defaults{};
-  EXPECT_EQ(defaults.kernel, kMidpointDefault.kernel);
-  EXPECT_EQ(defaults.substep_tolerance, kMidpointDefault.substep_tolerance);
-  EXPECT_EQ(defaults.substep_floor_ratio, kMidpointDefault.substep_floor_ratio);
+namespace {
+struct TriaxialRun {
+  long increments_to_marker = -1;  ///< first increment at |ε_a| = 2.5 %
+  std::vector<double> p, q;        ///< every 50 increments
+  long substeps = 0;
+  long increments = 0;
+};
+
+/// The undrained cyclic triaxial of the benchmark (Toyoura DM04, p0 293 kPa, e0 0.808, reversal
+/// at |q| = 114.2 kPa, 1e-5 axial increments) until |ε_a| = 2.5 %.
+TriaxialRun cyclic_triaxial_to_marker(const IntegrationOptions& options) {
+  const SanisandParams params = sanisand_from_table("toyoura-dm04", {}, {.sf = false});
+  SanisandState state = sanisand_initial_state(params, isotropic(293e3), 0.808);
+  TriaxialRun run;
+  double direction = 1.0, axial = 0.0;
+  for (long i = 0; i < 20000 && std::abs(axial) < 0.025; ++i) {
+    const auto result =
+        update(params, state, direction * tensor::from_components(-0.5e-5, -0.5e-5, 1e-5, 0, 0, 0),
+               options);
+    EXPECT_EQ(result.info.status, Status::ok);
+    state = result.state;
+    run.substeps += result.info.substeps;
+    ++run.increments;
+    axial += direction * 1e-5;
+    const double q = state.stress(2, 2) - state.stress(0, 0);
+    if (i % 50 == 0) {
+      run.p.push_back(tensor::mean(state.stress));
+      run.q.push_back(q);
+    }
+    if (std::abs(axial) >= 0.025) run.increments_to_marker = i;
+    if (direction * q >= 114.2e3) direction = -direction;
+  }
+  return run;
+}
+}  // namespace
+
+// The cyclic triaxial needs one sub-increment per 1e-5 increment under the default: its trial
+// moves along n (no rotation at the trial, so θ does not bind) and the midpoint kernel takes the
+// elastic moduli at the midpoint, so ε_s = 5e-2 is within the bar. Same increment at |ε_a| 2.5 %
+// as the cutting plane at ε_s 1e-4 (the study's reference), path within the cutting plane at
+// 1e-3's own error (1.2e-4 p0; measured 2.2e-5) and closer than the midpoint at 3e-3 was
+// before its elastic moduli were taken at the midpoint (4.4e-5), at ≤ 1.1 sub-increments per
+// increment (docs/material.md, "Sub-increments where they buy accuracy").
+TEST(SanisandAccuracy, DefaultMatchesAccurateReferenceOnCyclicTriaxial) {
+  IntegrationOptions accurate = cutting_plane(1e-4);
+  accurate.substep_floor_ratio = 0.0;
+  const TriaxialRun reference = cyclic_triaxial_to_marker(accurate);
+  const TriaxialRun chosen = cyclic_triaxial_to_marker(kDefault);
+  const TriaxialRun former = cyclic_triaxial_to_marker(kCuttingPlane);
+  ASSERT_GT(reference.increments_to_marker, 0);
+  auto worst = [&](const TriaxialRun& run) {
+    double w = 0.0;
+    for (std::size_t i = 0; i < std::min(run.p.size(), reference.p.size()); ++i)
+      w = std::max({w, std::abs(run.p[i] - reference.p[i]), std::abs(run.q[i] - reference.q[i])});
+    return w / 293e3;
+  };
+  const double chosen_error = worst(chosen), former_error = worst(former);
+  const double substeps_per_increment =
+      static_cast<double>(chosen.substeps) / static_cast<double>(chosen.increments);
+  std::printf(
+      "cyclic triaxial DM04 to |eps_a| 2.5 %% vs cutting plane eps_s 1e-4: increment %ld "
+      "(reference %ld); path %.2e p0 (cutting plane 1e-3 %.2e); %.2f sub-steps per increment\n",
+      chosen.increments_to_marker, reference.increments_to_marker, chosen_error, former_error,
+      substeps_per_increment);
+  EXPECT_EQ(chosen.increments_to_marker, reference.increments_to_marker);
+  EXPECT_LT(chosen_error, former_error);
+  EXPECT_LT(chosen_error, 4.4e-5);
+  EXPECT_LT(substeps_per_increment, 1.5);
 }
 
-// The midpoint kernel on the iso-error grid: at the default (ε_s = 3e-3) δ < 1 % for
-// |Δε| ≤ 1e-4 and at least as accurate there as the former default (cutting plane at 1e-3);
-// at ε_s = 1e-3 δ < 1 % up to 1e-3 and at least as accurate as the cutting plane for
-// |Δε| ≤ 1e-4. (At ε_s = 3e-3 and |Δε| = 1e-3 the worst point, 2e-2, is
-// (1e-4, −1e-3), where p reaches the low-stress cut-off and the status is `unreliable`.)
+// The library's default is the combination the guards in this file check.
+TEST(SanisandAccuracy, DefaultIsTheMidpointKernelWithRotationBound) {
+  const IntegrationOptions defaults{};
+  EXPECT_EQ(defaults.kernel, kDefault.kernel);
+  EXPECT_EQ(defaults.substep_tolerance, kDefault.substep_tolerance);
+  EXPECT_EQ(defaults.substep_floor_ratio, kDefault.substep_floor_ratio);
+  EXPECT_EQ(defaults.rotation_tolerance, kDefault.rotation_tolerance);
+  EXPECT_EQ(defaults.substepping, SubsteppingRule::pressure_rule);
+}
+
+// The midpoint kernel on the iso-error grid: at ε_s = 3e-3 δ < 1 % for |Δε| ≤ 1e-4 and at least
+// as accurate there as the cutting plane at 1e-3; at ε_s = 1e-3 δ < 1 % up to 1e-3 and at least
+// as accurate as the cutting plane for |Δε| ≤ 1e-4; the default (ε_s 5e-2, θ 0.04) δ < 1 % for
+// |Δε| ≤ 1e-4. (At ε_s = 3e-3 and |Δε| = 1e-3 the worst point, 2e-2, is (1e-4, −1e-3), where p
+// reaches the low-stress cut-off and the status is `unreliable`.)
 TEST(SanisandAccuracy, IsoErrorMapMidpointKernel) {
   const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
   const SanisandState start = sanisand_initial_state(params, isotropic(100e3), 0.555);
   const GridErrors rule = grid_errors(params, start, kCuttingPlane);
-  IntegrationOptions midpoint_1e3 = kMidpointDefault;
+  IntegrationOptions midpoint_1e3 = kMidpoint3e3;
   midpoint_1e3.substep_tolerance = 1e-3;
   const GridErrors same_rule = grid_errors(params, start, midpoint_1e3);
-  const GridErrors loose = grid_errors(params, start, kMidpointDefault);
+  const GridErrors loose = grid_errors(params, start, kMidpoint3e3);
+  const GridErrors chosen = grid_errors(params, start, kDefault);
   std::printf(
       "iso-error worst delta |de|<=1e-4 / =1e-3 (sub-steps over the grid): cutting plane "
       "%.2e / %.2e (%ld); midpoint eps_s 1e-3 %.2e / %.2e (%ld), 3e-3 %.2e / %.2e (%ld) at "
@@ -314,6 +398,10 @@ TEST(SanisandAccuracy, IsoErrorMapMidpointKernel) {
       same_rule.worst_large, same_rule.substeps, loose.worst_small, loose.worst_large,
       loose.substeps, loose.worst_large_axial, loose.worst_large_radial,
       loose.worst_large_unreliable ? " unreliable" : "");
+  std::printf("iso-error worst delta, the default: %.2e / %.2e (%ld) at (%g, %g)%s\n",
+              chosen.worst_small, chosen.worst_large, chosen.substeps, chosen.worst_large_axial,
+              chosen.worst_large_radial, chosen.worst_large_unreliable ? " unreliable" : "");
+  EXPECT_LT(chosen.worst_small, 0.01);
   EXPECT_LT(loose.worst_small, 0.01);
   EXPECT_LT(same_rule.worst_large, 0.01);
   EXPECT_LE(same_rule.worst_small, rule.worst_small);
@@ -402,29 +490,32 @@ double largest_difference(const std::vector<double>& a, const std::vector<double
 }  // namespace
 
 // Same limit (an integrator, not a different model): with ε_s = 1e-4 both kernels give the same
-// closed-loop cyclic DSS path to well within the former default's (cutting plane, 1e-3) own
-// error, and the default (midpoint kernel at ε_s = 3e-3) is closer to that limit than it.
+// closed-loop cyclic DSS path to well within the cutting plane at 1e-3's own error, and the
+// midpoint kernel at ε_s = 3e-3 and the default (ε_s 5e-2, θ 0.04) are closer to it than that.
 TEST(SanisandAccuracy, MidpointKernelConvergesToTheSameDssPath) {
   const std::vector<double> limit = dss_path(cutting_plane(1e-4));
-  IntegrationOptions midpoint_1e4 = kMidpointDefault;
+  IntegrationOptions midpoint_1e4 = kMidpoint3e3;
   midpoint_1e4.substep_tolerance = 1e-4;
   const std::vector<double> midpoint_fine = dss_path(midpoint_1e4);
-  const std::vector<double> midpoint = dss_path(kMidpointDefault);
+  const std::vector<double> midpoint = dss_path(kMidpoint3e3);
+  const std::vector<double> chosen = dss_path(kDefault);
   const std::vector<double> default_rule = dss_path(kCuttingPlane);
   const double same_limit = largest_difference(midpoint_fine, limit) / 102e3;
   const double midpoint_error = largest_difference(midpoint, limit) / 102e3;
   const double default_error = largest_difference(default_rule, limit) / 102e3;
+  const double chosen_error = largest_difference(chosen, limit) / 102e3;
   std::printf(
       "DSS path vs cutting plane eps_s 1e-4 (/p0): midpoint eps_s 1e-4 %.2e, midpoint 3e-3 "
-      "%.2e, cutting plane 1e-3 %.2e\n",
-      same_limit, midpoint_error, default_error);
+      "%.2e, the default %.2e, cutting plane 1e-3 %.2e\n",
+      same_limit, midpoint_error, chosen_error, default_error);
   EXPECT_LT(same_limit, 0.2 * default_error);
   EXPECT_LT(midpoint_error, default_error);
+  EXPECT_LT(chosen_error, default_error);
 }
 
-// The drained curve of DrainedCurveConvergesInSubstepTolerance under the default (midpoint
-// kernel at ε_s = 3e-3) is closer to the cutting plane's ε_s = 1e-4 curve than the former
-// default's (cutting plane at 1e-3).
+// The drained curve of DrainedCurveConvergesInSubstepTolerance under the midpoint kernel at
+// ε_s = 3e-3 and under the default (ε_s 5e-2, θ 0.04) is closer to the cutting plane's
+// ε_s = 1e-4 curve than the cutting plane at 1e-3's.
 TEST(SanisandAccuracy, MidpointKernelDrainedCurve) {
   const MaterialModel model = sanisand_from_table("ottawa-f65", {}, {.sf = false});
   auto curve = [&](const IntegrationOptions& options) {
@@ -438,15 +529,20 @@ TEST(SanisandAccuracy, MidpointKernelDrainedCurve) {
     return q;
   };
   const std::vector<double> reference = curve(cutting_plane(1e-4));
-  const std::vector<double> midpoint = curve(kMidpointDefault);
+  const std::vector<double> midpoint = curve(kMidpoint3e3);
+  const std::vector<double> chosen = curve(kDefault);
   const std::vector<double> default_rule = curve(kCuttingPlane);
-  double q_max = 0.0, midpoint_error = 0.0, default_error = 0.0;
+  double q_max = 0.0, midpoint_error = 0.0, chosen_error = 0.0, default_error = 0.0;
   for (std::size_t i = 0; i < reference.size(); ++i) {
     q_max = std::max(q_max, reference[i]);
     midpoint_error = std::max(midpoint_error, std::abs(midpoint[i] - reference[i]));
+    chosen_error = std::max(chosen_error, std::abs(chosen[i] - reference[i]));
     default_error = std::max(default_error, std::abs(default_rule[i] - reference[i]));
   }
-  std::printf("drained curve error vs eps_s=1e-4: midpoint 3e-3 %.2e, cutting plane 1e-3 %.2e\n",
-              midpoint_error / q_max, default_error / q_max);
+  std::printf(
+      "drained curve error vs eps_s=1e-4: midpoint 3e-3 %.2e, the default %.2e, cutting plane "
+      "1e-3 %.2e\n",
+      midpoint_error / q_max, chosen_error / q_max, default_error / q_max);
   EXPECT_LT(midpoint_error, default_error);
+  EXPECT_LT(chosen_error, default_error);
 }

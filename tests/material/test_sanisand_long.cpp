@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "material/sanisand_table.hpp"
 #include "property_checks.hpp"
 
@@ -10,11 +12,17 @@ using namespace liquefy;
 using namespace liquefy::material;
 using namespace liquefy::material::testing;
 
+namespace {
+/// Option sets that predate the rotation bound name its absence.
+constexpr double kNoRotationBound = std::numeric_limits<double>::infinity();
+}  // namespace
+
 TEST(LongSanisandProperties, RandomStatesAndIncrementsMillion) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
-  const RobustnessTally tally =
-      check_robustness(params, 1000000, 1e-2, 99,
-                       {.substep_tolerance = 0.1, .kernel = PlasticKernel::cutting_plane});
+  const RobustnessTally tally = check_robustness(params, 1000000, 1e-2, 99,
+                                                 {.substep_tolerance = 0.1,
+                                                  .rotation_tolerance = kNoRotationBound,
+                                                  .kernel = PlasticKernel::cutting_plane});
   EXPECT_LT(tally.failed, 1000) << "ok " << tally.ok << " unreliable " << tally.unreliable;
 }
 
@@ -26,7 +34,9 @@ TEST(LongSanisandProperties, ObjectiveUnderRandomRotations200k) {
 // sub-increment, and the midpoint kernel").
 TEST(LongSanisandProperties, MidpointKernelRandomStatesAndIncrementsMillion) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
-  const RobustnessTally tally = check_robustness(
-      params, 1000000, 1e-2, 99, {.substep_tolerance = 0.1, .kernel = PlasticKernel::midpoint});
+  const RobustnessTally tally = check_robustness(params, 1000000, 1e-2, 99,
+                                                 {.substep_tolerance = 0.1,
+                                                  .rotation_tolerance = kNoRotationBound,
+                                                  .kernel = PlasticKernel::midpoint});
   EXPECT_LT(tally.failed, 1000) << "ok " << tally.ok << " unreliable " << tally.unreliable;
 }

@@ -15,14 +15,20 @@ using namespace liquefy;
 using namespace liquefy::material;
 using namespace liquefy::material::testing;
 
+namespace {
+/// Option sets that predate the rotation bound name its absence.
+constexpr double kNoRotationBound = std::numeric_limits<double>::infinity();
+}  // namespace
+
 // Increments up to 1 % need ~10^4 sub-increments each at ε_s = 1e-3, so the 10^4-case run
 // uses ε_s = 0.1 (the integrator's halving and fall-backs are what is exercised) and a few
 // hundred cases run with the default options.
 TEST(SanisandProperties, RandomStatesAndIncrementsStayFiniteAndAdmissible) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
-  const RobustnessTally tally =
-      check_robustness(params, 10000, 1e-2, 20261213,
-                       {.substep_tolerance = 0.1, .kernel = PlasticKernel::cutting_plane});
+  const RobustnessTally tally = check_robustness(params, 10000, 1e-2, 20261213,
+                                                 {.substep_tolerance = 0.1,
+                                                  .rotation_tolerance = kNoRotationBound,
+                                                  .kernel = PlasticKernel::cutting_plane});
   EXPECT_LE(tally.failed, 10) << "ok " << tally.ok << " unreliable " << tally.unreliable;
 }
 
@@ -34,6 +40,7 @@ TEST(SanisandProperties, RandomOnePercentIncrementsWithDefaultOptions) {
   const RobustnessTally cutting_plane = check_robustness(params, 200, 1e-2, 5,
                                                          {.substep_tolerance = 1e-3,
                                                           .substep_floor_ratio = 0.03,
+                                                          .rotation_tolerance = kNoRotationBound,
                                                           .kernel = PlasticKernel::cutting_plane});
   EXPECT_EQ(cutting_plane.failed, 0)
       << "ok " << cutting_plane.ok << " unreliable " << cutting_plane.unreliable;
@@ -55,6 +62,7 @@ TEST(SanisandProperties, SmallRandomIncrementsNeverFail) {
   const RobustnessTally cutting_plane = check_robustness(params, 10000, 1e-4, 7,
                                                          {.substep_tolerance = 1e-3,
                                                           .substep_floor_ratio = 0.03,
+                                                          .rotation_tolerance = kNoRotationBound,
                                                           .kernel = PlasticKernel::cutting_plane});
   EXPECT_EQ(cutting_plane.failed, 0);
 }
@@ -69,11 +77,14 @@ TEST(SanisandProperties, ObjectiveUnderRandomRotations) {
 // meets the large rotations at which it hands the sub-increment back to the cutting plane).
 TEST(SanisandProperties, MidpointKernelRandomStatesAndIncrements) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
-  const RobustnessTally coarse = check_robustness(
-      params, 5000, 1e-2, 20261214, {.substep_tolerance = 0.1, .kernel = PlasticKernel::midpoint});
+  const RobustnessTally coarse = check_robustness(params, 5000, 1e-2, 20261214,
+                                                  {.substep_tolerance = 0.1,
+                                                   .rotation_tolerance = kNoRotationBound,
+                                                   .kernel = PlasticKernel::midpoint});
   EXPECT_LE(coarse.failed, 5) << "ok " << coarse.ok << " unreliable " << coarse.unreliable;
-  const RobustnessTally small =
-      check_robustness(sanisand_from_table("toyoura-dm04"), 5000, 1e-4, 8,
-                       {.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint});
+  const RobustnessTally small = check_robustness(sanisand_from_table("toyoura-dm04"), 5000, 1e-4, 8,
+                                                 {.substep_tolerance = 3e-3,
+                                                  .rotation_tolerance = kNoRotationBound,
+                                                  .kernel = PlasticKernel::midpoint});
   EXPECT_EQ(small.failed, 0) << "ok " << small.ok << " unreliable " << small.unreliable;
 }
