@@ -218,12 +218,16 @@ double SanisandTraits::trial_rotation(const Params& constants, const State& stat
   const double dp = constants.bulk_to_shear * G * d_strain.trace();
   // The trial moves s − pα (α frozen) by 2G Δe − Δp α; only its part across n rotates n.
   const Sym3 move = (2.0 * G) * tensor::deviator(d_strain) - dp * state.alpha;
+  // On the surface (|s − pα| = sqrt(2/3) m p) the part along n is move : n. Inside the cone the
+  // direction of s − pα is set by the last few increments (on the axis, every initial state, it
+  // is not defined) and says little about where the trial meets the cone: the projection fades
+  // with |s − pα| / (sqrt(2/3) m p), so deep inside the whole move counts (a transition from the
+  // axis in one large sub-increment is what the drained curve and the iso-error map are most
+  // sensitive to), and the bound stays a smooth function of the state (no noisy direction).
   const Sym3 distance = state.stress - p * (state.alpha + Sym3::Identity());
   const double distance_norm = std::sqrt(distance.squaredNorm());
-  // On the cone's axis (s = pα, every initial state) n is not defined yet: the trial itself sets
-  // it, so nothing rotates.
-  if (!(distance_norm > 0.0)) return 0.0;
-  const double along = move.cwiseProduct(distance).sum() / distance_norm;
+  const double along =
+      move.cwiseProduct(distance).sum() / std::max(distance_norm, constants.cone * p);
   const double across = std::sqrt(std::max(move.squaredNorm() - along * along, 0.0));
   return across / (constants.cone * p_rule);
 }
