@@ -378,6 +378,8 @@ int main(int argc, char** argv) {
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.03", with_rotation(midpoint(5e-2, 0.01), 0.03)},
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.02", with_rotation(midpoint(5e-2, 0.01), 0.02)},
       {"midpoint ε_s 1e-2, floor 0.01, θ 0.03", with_rotation(midpoint(1e-2, 0.01), 0.03)},
+      {"midpoint ε_s 2e-2, floor 0.015, θ 0.04", with_rotation(midpoint(2e-2, 0.015), 0.04)},
+      {"midpoint ε_s 2e-2, floor 0.02, θ 0.04", with_rotation(midpoint(2e-2, 0.02), 0.04)},
       {"midpoint ε_s 5e-2, floor 0.03, θ 0.04", with_rotation(midpoint(5e-2, 0.03), 0.04)},
       {"midpoint ε_s 5e-2, floor 0.02, θ 0.04", with_rotation(midpoint(5e-2, 0.02), 0.04)},
       {"midpoint ε_s 5e-2, floor 0.05, θ 0.04", with_rotation(midpoint(5e-2, 0.05), 0.04)},
