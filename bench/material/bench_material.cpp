@@ -125,11 +125,11 @@ const IntegrationOptions kMidpointLoose{.substep_tolerance = 7e-3,
                                         .rotation_tolerance = kNoRotationBound,
                                         .kernel = PlasticKernel::midpoint};
 
-// The midpoint kernel with the pressure rule loosened to ε_s = 2e-2 (the cyclic triaxials:
-// about one sub-increment per increment since the kernel takes the elastic moduli at the midpoint)
-// and the rotation bound θ in the cone's scale (the simple-shear error: n rotated at the trial),
-// floor 0.01 p_at (docs/material.md, "Sub-increments where they buy accuracy"); the 3e2 row
-// at θ 0.03 and ε_s 5e-2.
+// The midpoint kernel with the pressure rule loosened to ε_s = 2e-2, tried before the default's
+// 1e-2 (the cyclic triaxials: about one sub-increment per increment since the kernel takes the
+// elastic moduli at the midpoint) and the rotation bound θ in the cone's scale (the simple-shear
+// error: n rotated at the trial), floor 0.01 p_at (docs/material.md, "Sub-increments where they buy
+// accuracy"); the 3e2 row at θ 0.03 and ε_s 5e-2.
 const IntegrationOptions kRotation4e2{.substep_tolerance = 2e-2,
                                       .yield_tolerance = 1e-9,
                                       .substep_floor_ratio = 0.01,
@@ -165,7 +165,7 @@ const RowSet kRowSets[] = {
       "CyclicTriaxial_ToyouraDM04", "CyclicTriaxial_ToyouraSf", "CyclicDSS_OttawaReference"}},
     {"_Midpoint", kMidpoint, {}},
     {"_Midpoint7e3", kMidpointLoose, {}},
-    // The library's default IntegrationOptions{} (midpoint kernel, ε_s 2e-2, θ 0.04, floor
+    // The library's default IntegrationOptions{} (midpoint kernel, ε_s 1e-2, θ 0.04, floor
     // 0.01 p_at; docs/material.md "Sub-increments where they buy accuracy"): what a lab or
     // continuum run that sets no [integration] key gets.
     {"_Default", IntegrationOptions{}, {}},

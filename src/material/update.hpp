@@ -47,10 +47,12 @@ enum class PlasticKernel : std::uint8_t {
 struct IntegrationOptions {
   /// ε_s: |Δσ_trial| ≤ ε_s max(p, p_floor) per sub-increment (inf disables). With the midpoint
   /// kernel (elastic moduli and flow quantities at the midpoint) the size of the trial along n
-  /// costs little accuracy: 5e-2 gives one sub-increment per 1e-5 increment on the cyclic
-  /// triaxials within the accuracy bar; the simple-shear error is the rotation of n, bounded by
-  /// rotation_tolerance (docs/material.md, "Sub-increments where they buy accuracy").
-  double substep_tolerance = 2e-2;
+  /// costs little accuracy: the cyclic triaxials stay within the accuracy bar down to one
+  /// sub-increment per 1e-5 increment (1e-2: ≈ 2). At 2e-2 the lab's stress control missed its
+  /// 1e-6 p tolerance on the overshooting example (5e-5 increments: k jumps between 1 and 2); the
+  /// simple-shear error is the rotation of n, bounded by rotation_tolerance (docs/material.md,
+  /// "Sub-increments where they buy accuracy").
+  double substep_tolerance = 1e-2;
   double yield_tolerance = 1e-9;   ///< ε_f: |f|/p accepted by the cutting-plane return
   double low_stress_ratio = 1e-4;  ///< ε_m: p_min = ε_m p_at
   int max_substeps = 65536;        ///< cap on pressure-dependent sub-stepping

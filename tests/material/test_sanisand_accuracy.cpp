@@ -39,7 +39,7 @@ constexpr IntegrationOptions kMidpoint3e3{.substep_tolerance = 3e-3,
                                           .kernel = PlasticKernel::midpoint};
 
 /// The current default, spelled out: the guards below check these values, not `{}`.
-constexpr IntegrationOptions kDefault{.substep_tolerance = 2e-2,
+constexpr IntegrationOptions kDefault{.substep_tolerance = 1e-2,
                                       .substep_floor_ratio = 0.01,
                                       .rotation_tolerance = 0.04,
                                       .kernel = PlasticKernel::midpoint};
@@ -264,7 +264,7 @@ TEST(SanisandAccuracy, SubstepFloorMatchesPlainRuleOnCyclicDss) {
   EXPECT_LT(floored.substeps, plain.substeps);
 }
 
-// The same guard for the default (midpoint, ε_s 5e-2, θ 0.04, floor 0.01 p_at), against the
+// The same guard for the default (midpoint, ε_s 1e-2, θ 0.04, floor 0.01 p_at), against the
 // cutting plane at ε_s = 1e-4 without a floor (the study's reference): same increment at
 // |γ| = 3 % (the cutting plane at 1e-3 is 2 increments off), path within 1e-4 p0 and closer than
 // the cutting plane's at 1e-3, with fewer sub-increments than it. docs/material.md, "Sub-increments
@@ -332,12 +332,12 @@ TriaxialRun cyclic_triaxial_to_marker(const IntegrationOptions& options) {
 }
 }  // namespace
 
-// The cyclic triaxial needs one sub-increment per 1e-5 increment under the default: its trial
-// moves along n (no rotation at the trial, so θ does not bind) and the midpoint kernel takes the
-// elastic moduli at the midpoint, so ε_s = 5e-2 is within the bar. Same increment at |ε_a| 2.5 %
-// as the cutting plane at ε_s 1e-4 (the study's reference), path within the cutting plane at
+// The cyclic triaxial needs about two sub-increments per 1e-5 increment under the default: its
+// trial moves along n (no rotation at the trial, so θ does not bind) and the midpoint kernel takes
+// the elastic moduli at the midpoint, so ε_s = 1e-2 is within the bar. Same increment at |ε_a| 2.5
+// % as the cutting plane at ε_s 1e-4 (the study's reference), path within the cutting plane at
 // 1e-3's own error (1.2e-4 p0; measured 2.2e-5) and closer than the midpoint at 3e-3 was
-// before its elastic moduli were taken at the midpoint (4.4e-5), at ≤ 1.1 sub-increments per
+// before its elastic moduli were taken at the midpoint (4.4e-5), at < 3 sub-increments per
 // increment (docs/material.md, "Sub-increments where they buy accuracy").
 TEST(SanisandAccuracy, DefaultMatchesAccurateReferenceOnCyclicTriaxial) {
   IntegrationOptions accurate = cutting_plane(1e-4);
@@ -363,7 +363,7 @@ TEST(SanisandAccuracy, DefaultMatchesAccurateReferenceOnCyclicTriaxial) {
   EXPECT_EQ(chosen.increments_to_marker, reference.increments_to_marker);
   EXPECT_LT(chosen_error, former_error);
   EXPECT_LT(chosen_error, 4.4e-5);
-  EXPECT_LT(substeps_per_increment, 1.5);
+  EXPECT_LT(substeps_per_increment, 3.0);
 }
 
 // The library's default is the combination the guards in this file check.
@@ -378,7 +378,7 @@ TEST(SanisandAccuracy, DefaultIsTheMidpointKernelWithRotationBound) {
 
 // The midpoint kernel on the iso-error grid: at ε_s = 3e-3 δ < 1 % for |Δε| ≤ 1e-4 and at least
 // as accurate there as the cutting plane at 1e-3; at ε_s = 1e-3 δ < 1 % up to 1e-3 and at least
-// as accurate as the cutting plane for |Δε| ≤ 1e-4; the default (ε_s 5e-2, θ 0.04) δ < 1 % for
+// as accurate as the cutting plane for |Δε| ≤ 1e-4; the default (ε_s 1e-2, θ 0.04) δ < 1 % for
 // |Δε| ≤ 1e-4. (At ε_s = 3e-3 and |Δε| = 1e-3 the worst point, 2e-2, is (1e-4, −1e-3), where p
 // reaches the low-stress cut-off and the status is `unreliable`.)
 TEST(SanisandAccuracy, IsoErrorMapMidpointKernel) {
@@ -491,7 +491,7 @@ double largest_difference(const std::vector<double>& a, const std::vector<double
 
 // Same limit (an integrator, not a different model): with ε_s = 1e-4 both kernels give the same
 // closed-loop cyclic DSS path to well within the cutting plane at 1e-3's own error, and the
-// midpoint kernel at ε_s = 3e-3 and the default (ε_s 5e-2, θ 0.04) are closer to it than that.
+// midpoint kernel at ε_s = 3e-3 and the default (ε_s 1e-2, θ 0.04) are closer to it than that.
 TEST(SanisandAccuracy, MidpointKernelConvergesToTheSameDssPath) {
   const std::vector<double> limit = dss_path(cutting_plane(1e-4));
   IntegrationOptions midpoint_1e4 = kMidpoint3e3;
@@ -514,7 +514,7 @@ TEST(SanisandAccuracy, MidpointKernelConvergesToTheSameDssPath) {
 }
 
 // The drained curve of DrainedCurveConvergesInSubstepTolerance under the midpoint kernel at
-// ε_s = 3e-3 and under the default (ε_s 5e-2, θ 0.04) is closer to the cutting plane's
+// ε_s = 3e-3 and under the default (ε_s 1e-2, θ 0.04) is closer to the cutting plane's
 // ε_s = 1e-4 curve than the cutting plane at 1e-3's.
 TEST(SanisandAccuracy, MidpointKernelDrainedCurve) {
   const MaterialModel model = sanisand_from_table("ottawa-f65", {}, {.sf = false});
