@@ -146,6 +146,13 @@ const IntegrationOptions kRotation3e2{.substep_tolerance = 5e-2,
                                       .substep_floor_ratio = 0.01,
                                       .rotation_tolerance = 0.03,
                                       .kernel = PlasticKernel::midpoint};
+// The default with IntegrationOptions::lagged_predictor (docs/material.md, "Lagged-rate
+// predictor").
+const IntegrationOptions kLaggedPredictor = [] {
+  IntegrationOptions options;
+  options.lagged_predictor = true;
+  return options;
+}();
 
 // One row per workload and option set, named <workload><suffix>. `only` limits a set to the
 // workloads whose names it lists (empty: all).
@@ -172,6 +179,7 @@ const RowSet kRowSets[] = {
     {"_Midpoint3e3Floor001", kMidpoint3e3Floor001, {}},
     {"_Rotation4e2", kRotation4e2, {}},
     {"_Rotation3e2", kRotation3e2, {}},
+    {"_LaggedPredictor", kLaggedPredictor, {}},
 };
 
 [[maybe_unused]] const bool kRegistered = [] {

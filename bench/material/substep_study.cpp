@@ -238,6 +238,11 @@ IntegrationOptions with_rotation(IntegrationOptions options, double rotation_tol
   return options;
 }
 
+IntegrationOptions with_lagged_predictor(IntegrationOptions options) {
+  options.lagged_predictor = true;
+  return options;
+}
+
 struct Variant {
   std::string label;
   IntegrationOptions options;
@@ -385,6 +390,10 @@ int main(int argc, char** argv) {
       {"midpoint ε_s 5e-2, floor 0.02, θ 0.04", with_rotation(midpoint(5e-2, 0.02), 0.04)},
       {"midpoint ε_s 5e-2, floor 0.05, θ 0.04", with_rotation(midpoint(5e-2, 0.05), 0.04)},
       {"midpoint ε_s 2e-3, floor 0.01", midpoint(2e-3, 0.01)},
+      // The default with the predictor from the previous sub-increment's midpoint rates.
+      {"midpoint ε_s 2e-2, floor 0.01, θ 0.04, lagged predictor",
+       with_lagged_predictor(with_rotation(midpoint(2e-2, 0.01), 0.04))},
+      {"midpoint ε_s 1e-4, lagged predictor", with_lagged_predictor(midpoint(1e-4))},
       {"midpoint ε_s 1.5e-3, floor 0.01", midpoint(1.5e-3, 0.01)},
   };
   if (accurate_reference) {

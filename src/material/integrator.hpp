@@ -17,8 +17,12 @@
 //   bool plastic_correction(const Params&, State&, double f, double p_min, StepFlags&);
 //   bool midpoint_correction(const Params&, const State& start, const State& trial,
 //                            const Sym3& d_strain, State& end, double p_min,
-//                            double yield_tolerance, StepFlags&);
-//                                                 // PlasticKernel::midpoint (second pass)
+//                            double yield_tolerance, StepFlags&, Lag* lag);
+//                                                 // PlasticKernel::midpoint (second pass);
+//                                                 // stores its rates in *lag when given
+//   using Lag;                                    // rates of one midpoint return
+//   bool lagged_prediction(const Params&, const Lag&, const State& trial, double f,
+//                          State& end);           // predictor from the previous return's rates
 //   Mat6 elastic_tangent(const Params&, const State&);
 //   Mat6 elastoplastic_tangent(const Params&, const State&);
 //   double state_difference(const State& a, const State& b);  // stress units, for step doubling
@@ -66,14 +70,25 @@ inline int substep_count(double trial_norm, double p, double tolerance, int max_
 }
 }  // namespace detail
 
+/// The previous sub-increment's midpoint rates (IntegrationOptions::lagged_predictor), valid
+/// only right after a plastic sub-increment returned by the midpoint pass without a cut-off.
+template <class M>
+struct LaggedRates {
+  typename M::Lag rates;
+  bool valid = false;
+};
+
 /// Elastic predictor + cutting-plane return over one sub-increment. `state` enters as a copy
-/// of `start`; on success it is the end state, on failure it is unspecified.
+/// of `start`; on success it is the end state, on failure it is unspecified. `lag` (null: not
+/// used) is read for the predictor and updated.
 template <class M>
 bool integrate_substep(const typename M::Params& params, const typename M::State& start,
                        typename M::State& state, const Sym3& d_strain,
                        const IntegrationOptions& options, double p_min, UpdateInfo& info,
-                       bool& plastic) {
+                       bool& plastic, LaggedRates<M>* lag = nullptr) {
   StepFlags flags;
+  const bool lag_was_valid = lag != nullptr && lag->valid;
+  if (lag != nullptr) lag->valid = false;
   if (!M::elastic_predictor(params, state, d_strain, p_min, flags)) return false;
   double f = M::yield(params, state);
   double p = M::pressure(state);
@@ -87,6 +102,23 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
   const bool midpoint = options.kernel == PlasticKernel::midpoint;
   typename M::State trial;
   if (midpoint) trial = state;
+  typename M::Lag* rates_out = lag != nullptr ? &lag->rates : nullptr;
+  // Lagged predictor: the previous return's rates place the midpoint instead of a fresh
+  // cutting-plane iterate (the predictor only places the midpoint, to O(h²), and an O(h) lag
+  // in the rates keeps it there). Not after a cut-off in the elastic step; a midpoint pass
+  // that does not converge from it starts over from the trial.
+  if (midpoint && lag_was_valid && !flags.cut_off) {
+    ++info.iterations;
+    if (M::lagged_prediction(params, lag->rates, trial, f, state)) {
+      if (M::midpoint_correction(params, start, trial, d_strain, state, p_min,
+                                 options.yield_tolerance, flags, rates_out)) {
+        info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
+        lag->valid = !flags.cut_off;
+        return true;
+      }
+      state = trial;
+    }
+  }
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     ++info.iterations;
     if (!M::plastic_correction(params, state, f, p_min, flags)) return false;
@@ -96,8 +128,9 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
     // on and its converged, first-order result is kept.
     if (midpoint && iteration == 0 && !flags.normal_fallback &&
         M::midpoint_correction(params, start, trial, d_strain, state, p_min,
-                               options.yield_tolerance, flags)) {
+                               options.yield_tolerance, flags, rates_out)) {
       info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
+      if (lag != nullptr) lag->valid = !flags.cut_off;
       return true;
     }
     f = M::yield(params, state);
@@ -147,6 +180,9 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
   // Two buffers swapped by index: one state copy per sub-increment.
   State buffers[2] = {start, start};
   int current_index = 0;
+  LaggedRates<M> lag;
+  LaggedRates<M>* lag_in_use =
+      options.lagged_predictor && options.kernel == PlasticKernel::midpoint ? &lag : nullptr;
   while (done < total) {
     const long long size = std::min(chunk, total - done);
     const double fraction = static_cast<double>(size) / static_cast<double>(total);
@@ -154,8 +190,8 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
     State& next = buffers[1 - current_index];
     next = from;
     bool plastic = false;
-    if (integrate_substep<M>(params, from, next, fraction * d_strain, options, p_min, info,
-                             plastic)) {
+    if (integrate_substep<M>(params, from, next, fraction * d_strain, options, p_min, info, plastic,
+                             lag_in_use)) {
       current_index = 1 - current_index;
       done += size;
       ++info.substeps;

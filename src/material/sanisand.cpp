@@ -387,7 +387,8 @@ bool SanisandTraits::plastic_correction(const Params& constants, State& state, d
 
 bool SanisandTraits::midpoint_correction(const Params& constants, const State& start,
                                          const State& trial, const Sym3& d_strain, State& end,
-                                         double p_min, double yield_tolerance, StepFlags& flags) {
+                                         double p_min, double yield_tolerance, StepFlags& flags,
+                                         Lag* lag) {
   const SanisandParams& params = *constants.params;
   // The cutting plane takes n, R, h, D at the trial and the iterates: when the trial leaves
   // the narrow cone sideways (simple shear: |r − α| = sqrt(2/3) m, a few per cent) n at the
@@ -525,6 +526,34 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
         grow_liquefaction_factor(trial.liquefaction_factor, rate, params.n_l, d_lambda);
   }
   flags.cut_off = flags.cut_off || cut_off;
+  if (lag != nullptr) {
+    const double inv_d_lambda = 1.0 / d_lambda;
+    lag->stress_rate = tensor::symmetrize(shear_rate);
+    lag->stress_rate.diagonal().array() += pressure_rate;
+    lag->alpha_rate = tensor::symmetrize(hardening_rate);
+    lag->fabric_rate = (end.fabric - trial.fabric) * inv_d_lambda;
+    lag->liquefaction_rate = (end.liquefaction_factor - trial.liquefaction_factor) * inv_d_lambda;
+    lag->denominator = denominator;
+    lag->alpha_in = trial.alpha_in;
+    lag->p_in = trial.p_in;
+  }
+  return true;
+}
+
+bool SanisandTraits::lagged_prediction(const Params&, const Lag& lag, const State& trial, double f,
+                                       State& end) {
+  // The rates are one sub-increment old, an O(h) lag: the predicted end is O(h²) off, as the
+  // first cutting-plane iterate is, and the midpoint it places stays O(h²) accurate. Across a
+  // load reversal h = b0 / ((α − α_in) : n) jumps, so the rates are not reused there.
+  if (trial.p_in != lag.p_in || trial.alpha_in != lag.alpha_in) return false;
+  const double d_lambda = f / lag.denominator;
+  Sym3 stress = trial.stress - d_lambda * lag.stress_rate;
+  if (!(tensor::mean(stress) > 0.0) || !stress.allFinite()) return false;
+  end.stress = stress;
+  end.alpha = trial.alpha + d_lambda * lag.alpha_rate;
+  end.fabric = trial.fabric + d_lambda * lag.fabric_rate;
+  end.liquefaction_factor =
+      std::clamp(trial.liquefaction_factor + d_lambda * lag.liquefaction_rate, 0.0, 1.0);
   return true;
 }
 

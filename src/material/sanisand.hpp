@@ -145,10 +145,24 @@ struct SanisandConstants {
   mutable double cached_p_cyc_ = 1.0;
 };
 
+/// What one midpoint return leaves for the next sub-increment's predictor
+/// (IntegrationOptions::lagged_predictor): the change of every returned field per unit ΔL, the
+/// linearisation's denominator, and the reversal it belongs to. Lives in one update call only.
+struct SanisandLag {
+  Sym3 stress_rate = Sym3::Zero();  ///< −dσ/dΔL = 2G R' + K D I (K at the mean of sqrt(p))
+  Sym3 alpha_rate = Sym3::Zero();   ///< dα/dΔL = (2/3) h (α_θ^b − α)
+  Sym3 fabric_rate = Sym3::Zero();  ///< Δz / ΔL of the return
+  double liquefaction_rate = 0.0;   ///< Δl / ΔL of the return
+  double denominator = 0.0;         ///< ∂f/∂σ : C^e : R + K_p at the midpoint
+  Sym3 alpha_in = Sym3::Zero();     ///< the reversal the rates belong to
+  double p_in = 0.0;
+};
+
 /// The integration traits of SANISAND (see integrator.hpp).
 struct SanisandTraits {
   using Params = SanisandConstants;
   using State = SanisandState;
+  using Lag = SanisandLag;
   static double pressure(const State& state) { return tensor::mean(state.stress); }
   static double trial_stress_norm(const Params&, const State&, const Sym3& d_strain);
   static double trial_rotation(const Params&, const State&, const Sym3& d_strain, double p_rule);
@@ -164,9 +178,17 @@ struct SanisandTraits {
   /// replaced by the return with the elastic moduli and the flow quantities frozen at the
   /// midpoint of `start` and `end`, ΔL from f = 0 (Newton). False (and `end` unchanged) when
   /// that return does not converge.
+  /// On success and with `lag` given, the return's rates are stored there for the next
+  /// sub-increment's lagged_prediction.
   static bool midpoint_correction(const Params&, const State& start, const State& trial,
                                   const Sym3& d_strain, State& end, double p_min,
-                                  double yield_tolerance, StepFlags& flags);
+                                  double yield_tolerance, StepFlags& flags, Lag* lag = nullptr);
+  /// Predictor of the midpoint kernel from the previous return's rates: `end` := `trial`
+  /// returned along `lag` with ΔL = f / denominator (f = yield(trial)). False (and `end`
+  /// unchanged) when the rates belong to another reversal (α_in, p_in of `trial` differ) or
+  /// the prediction leaves p ≤ 0.
+  static bool lagged_prediction(const Params&, const Lag& lag, const State& trial, double f,
+                                State& end);
   static Mat6 elastic_tangent(const Params&, const State&);
   static Mat6 elastoplastic_tangent(const Params&, const State&);
   /// Step-doubling error measure in stress units: |Δσ| or p |Δα| (a back-stress error is a

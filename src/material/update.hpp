@@ -78,6 +78,13 @@ struct IntegrationOptions {
   /// `unreliable` (substep_cap_hit).
   double error_tolerance = 1e-7;
   PlasticKernel kernel = PlasticKernel::midpoint;
+  /// Midpoint kernel only, pressure rule only: within one update call, a plastic sub-increment
+  /// that follows a plastic one (no load reversal, cut-off or fallback in between) places its
+  /// midpoint with the rates of the previous sub-increment's midpoint return (the trial
+  /// returned along them, ΔL from the linearisation) instead of a fresh cutting-plane
+  /// iterate: no transcendental call in the predictor. Nothing is carried between calls.
+  /// docs/material.md, "Lagged-rate predictor".
+  bool lagged_predictor = false;
 };
 
 struct UpdateInfo {

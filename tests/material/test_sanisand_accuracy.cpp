@@ -459,6 +459,54 @@ TEST(SanisandAccuracy, MidpointKernelLocalErrorIsOneOrderHigherInShear) {
 }
 
 namespace {
+/// Stress error of an increment of two equal shear sub-increments `d_gamma` (the second one is
+/// where the lagged predictor acts) against 8192 cutting-plane steps.
+double two_step_shear_error(const SanisandParams& params, const SanisandState& start,
+                            double d_gamma, bool lagged) {
+  const Sym3 d = tensor::from_components(0, 0, 0, 0, 0, d_gamma);  // 2 × ½ γ
+  const SanisandConstants constants(params);
+  // ε_s such that the pressure rule asks for exactly two sub-increments (no floor, no θ).
+  const double trial = SanisandTraits::trial_stress_norm(constants, start, d);
+  IntegrationOptions two{.substep_tolerance = trial / (1.5 * tensor::mean(start.stress)),
+                         .substep_floor_ratio = 0.0,
+                         .rotation_tolerance = kNoSubstepping,
+                         .kernel = PlasticKernel::midpoint};
+  two.lagged_predictor = lagged;
+  const auto coarse = update(params, start, d, two);
+  EXPECT_EQ(coarse.info.substeps, 2);
+  EXPECT_EQ(coarse.info.status, Status::ok);
+  SanisandState fine = start;
+  const IntegrationOptions reference{.substep_tolerance = kNoSubstepping,
+                                     .yield_tolerance = 1e-12,
+                                     .kernel = PlasticKernel::cutting_plane};
+  for (int i = 0; i < 8192; ++i) fine = update(params, fine, d / 8192.0, reference).state;
+  return tensor::norm(coarse.state.stress - fine.stress) / tensor::mean(fine.stress);
+}
+}  // namespace
+
+// The lagged predictor (IntegrationOptions::lagged_predictor) places the second sub-increment's
+// midpoint with the first one's rates, one sub-increment old: an O(h) lag that leaves the
+// midpoint O(h²) off, so the kernel stays one order above the cutting plane (halving h divides
+// the error by ≈ 8) and about as accurate as with the fresh cutting-plane predictor.
+TEST(SanisandAccuracy, LaggedPredictorKeepsTheMidpointKernelSecondOrder) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
+  const SanisandState state = sheared_state(params);
+  const double h = 4e-6;
+  const double lagged = two_step_shear_error(params, state, h, true);
+  const double lagged_half = two_step_shear_error(params, state, 0.5 * h, true);
+  const double fresh = two_step_shear_error(params, state, h, false);
+  const double fresh_half = two_step_shear_error(params, state, 0.5 * h, false);
+  std::printf(
+      "two shear sub-increments, local error / p: lagged predictor %.2e (h), %.2e (h/2); "
+      "cutting-plane predictor %.2e, %.2e\n",
+      lagged, lagged_half, fresh, fresh_half);
+  EXPECT_NE(lagged, fresh);  // the option changes the second sub-increment
+  EXPECT_GT(lagged / lagged_half, 6.0);
+  EXPECT_GT(fresh / fresh_half, 6.0);
+  EXPECT_LT(lagged, 2.0 * fresh);
+}
+
+namespace {
 /// The reference cyclic DSS of the benchmark (Ottawa F-65, CSR 0.174), first 6000 increments:
 /// p and τ every 50.
 std::vector<double> dss_path(const IntegrationOptions& options) {
@@ -511,6 +559,27 @@ TEST(SanisandAccuracy, MidpointKernelConvergesToTheSameDssPath) {
   EXPECT_LT(same_limit, 0.2 * default_error);
   EXPECT_LT(midpoint_error, default_error);
   EXPECT_LT(chosen_error, default_error);
+}
+
+// Same limit with the lagged predictor: at ε_s 1e-4 it gives the cutting plane's closed-loop
+// DSS path, and at the default's rule it is no further from it than the default.
+TEST(SanisandAccuracy, LaggedPredictorConvergesToTheSameDssPath) {
+  const std::vector<double> limit = dss_path(cutting_plane(1e-4));
+  IntegrationOptions lagged_fine = kMidpoint3e3;
+  lagged_fine.substep_tolerance = 1e-4;
+  lagged_fine.lagged_predictor = true;
+  IntegrationOptions lagged = kDefault;
+  lagged.lagged_predictor = true;
+  const double same_limit = largest_difference(dss_path(lagged_fine), limit) / 102e3;
+  const double lagged_error = largest_difference(dss_path(lagged), limit) / 102e3;
+  const double default_error = largest_difference(dss_path(kDefault), limit) / 102e3;
+  const double former_error = largest_difference(dss_path(kCuttingPlane), limit) / 102e3;
+  std::printf(
+      "DSS path vs cutting plane eps_s 1e-4 (/p0): lagged eps_s 1e-4 %.2e, lagged at the "
+      "default's rule %.2e, the default %.2e, cutting plane 1e-3 %.2e\n",
+      same_limit, lagged_error, default_error, former_error);
+  EXPECT_LT(same_limit, 0.2 * former_error);
+  EXPECT_LT(lagged_error, 1.5 * default_error);
 }
 
 // The drained curve of DrainedCurveConvergesInSubstepTolerance under the midpoint kernel at

@@ -88,3 +88,24 @@ TEST(SanisandProperties, MidpointKernelRandomStatesAndIncrements) {
                                                   .kernel = PlasticKernel::midpoint});
   EXPECT_EQ(small.failed, 0) << "ok " << small.ok << " unreliable " << small.unreliable;
 }
+
+// The lagged predictor under the same contract, at the default's rule and with coarse
+// sub-increments (where the lagged rates are furthest from the midpoint's and its pass falls
+// back to the cutting-plane predictor most often).
+TEST(SanisandProperties, LaggedPredictorRandomStatesAndIncrements) {
+  IntegrationOptions coarse_options{.substep_tolerance = 0.1,
+                                    .rotation_tolerance = kNoRotationBound,
+                                    .kernel = PlasticKernel::midpoint};
+  coarse_options.lagged_predictor = true;
+  const RobustnessTally coarse =
+      check_robustness(sanisand_from_table("ottawa-f65"), 5000, 1e-2, 20261214, coarse_options);
+  EXPECT_LE(coarse.failed, 5) << "ok " << coarse.ok << " unreliable " << coarse.unreliable;
+  IntegrationOptions default_options;
+  default_options.lagged_predictor = true;
+  const RobustnessTally small =
+      check_robustness(sanisand_from_table("toyoura-dm04"), 5000, 1e-4, 8, default_options);
+  EXPECT_EQ(small.failed, 0) << "ok " << small.ok << " unreliable " << small.unreliable;
+  const RobustnessTally sf =
+      check_robustness(sanisand_from_table("ottawa-f65"), 500, 1e-3, 31, default_options);
+  EXPECT_EQ(sf.failed, 0) << "ok " << sf.ok << " unreliable " << sf.unreliable;
+}
