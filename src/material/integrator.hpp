@@ -17,12 +17,13 @@
 //   bool plastic_correction(const Params&, State&, double f, double p_min, StepFlags&);
 //   bool midpoint_correction(const Params&, const State& start, const State& trial,
 //                            const Sym3& d_strain, State& end, double p_min,
-//                            double yield_tolerance, StepFlags&, Lag* lag);
+//                            double yield_tolerance, StepFlags&, Lag* lag,
+//                            double d_lambda_start);
 //                                                 // PlasticKernel::midpoint (second pass);
 //                                                 // stores its rates in *lag when given
 //   using Lag;                                    // rates of one midpoint return
 //   bool lagged_prediction(const Params&, const Lag&, const State& trial, double f,
-//                          State& end);           // predictor from the previous return's rates
+//                          State& end, double& d_lambda);  // predictor from the last rates
 //   Mat6 elastic_tangent(const Params&, const State&);
 //   Mat6 elastoplastic_tangent(const Params&, const State&);
 //   double state_difference(const State& a, const State& b);  // stress units, for step doubling
@@ -109,9 +110,10 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
   // that does not converge from it starts over from the trial.
   if (midpoint && lag_was_valid && !flags.cut_off) {
     ++info.iterations;
-    if (M::lagged_prediction(params, lag->rates, trial, f, state)) {
+    double predicted_d_lambda = 0.0;
+    if (M::lagged_prediction(params, lag->rates, trial, f, state, predicted_d_lambda)) {
       if (M::midpoint_correction(params, start, trial, d_strain, state, p_min,
-                                 options.yield_tolerance, flags, rates_out)) {
+                                 options.yield_tolerance, flags, rates_out, predicted_d_lambda)) {
         info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
         lag->valid = !flags.cut_off;
         return true;

@@ -388,7 +388,7 @@ bool SanisandTraits::plastic_correction(const Params& constants, State& state, d
 bool SanisandTraits::midpoint_correction(const Params& constants, const State& start,
                                          const State& trial, const Sym3& d_strain, State& end,
                                          double p_min, double yield_tolerance, StepFlags& flags,
-                                         Lag* lag) {
+                                         Lag* lag, double d_lambda_start) {
   const SanisandParams& params = *constants.params;
   // The cutting plane takes n, R, h, D at the trial and the iterates: when the trial leaves
   // the narrow cone sideways (simple shear: |r − α| = sqrt(2/3) m, a few per cent) n at the
@@ -456,9 +456,10 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
   const double df_Ce_R = 2.0 * G * (B - C * tr_n3) - K * D * (alpha_n + constants.cone);
   const double denominator = df_Ce_R + K_p;
   if (!(denominator > kIllPosedRatio * (std::abs(K_p) + std::abs(df_Ce_R)))) return false;
-  // Newton from ΔL = 0: its first step is the linearisation at the midpoint with the exact
-  // derivative along the line (no separate evaluation of f at the trial).
-  double d_lambda = 0.0;
+  // Newton from ΔL = 0, or from the lagged predictor's ΔL (O(h²) off the root): its first step
+  // from 0 is the linearisation at the midpoint with the exact derivative along the line (no
+  // separate evaluation of f at the trial).
+  double d_lambda = d_lambda_start;
   bool converged = false;
   for (int iteration = 0; iteration < 20; ++iteration) {
     const double p_l = p_trial - d_lambda * pressure_rate;
@@ -540,15 +541,21 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
   return true;
 }
 
-bool SanisandTraits::lagged_prediction(const Params&, const Lag& lag, const State& trial, double f,
-                                       State& end) {
+bool SanisandTraits::lagged_prediction(const Params& constants, const Lag& lag, const State& trial,
+                                       double f, State& end, double& d_lambda) {
+  const SanisandParams& params = *constants.params;
   // The rates are one sub-increment old, an O(h) lag: the predicted end is O(h²) off, as the
   // first cutting-plane iterate is, and the midpoint it places stays O(h²) accurate. Across a
   // load reversal h = b0 / ((α − α_in) : n) jumps, so the rates are not reused there.
   if (trial.p_in != lag.p_in || trial.alpha_in != lag.alpha_in) return false;
-  const double d_lambda = f / lag.denominator;
+  const double p_trial = tensor::mean(trial.stress);
+  // Below p_th (Sf) φ = p_r^(x l) and l change by orders of magnitude over a few sub-increments
+  // of the liquefied state: the lag was measured to move the Sf DSS after liquefaction 9 times
+  // further from the accurate reference (docs/material.md, "Lagged-rate predictor").
+  if (params.sf && p_trial < params.p_th) return false;
+  d_lambda = f / lag.denominator;
   Sym3 stress = trial.stress - d_lambda * lag.stress_rate;
-  if (!(tensor::mean(stress) > 0.0) || !stress.allFinite()) return false;
+  if (!(d_lambda > 0.0) || !(tensor::mean(stress) > 0.0) || !stress.allFinite()) return false;
   end.stress = stress;
   end.alpha = trial.alpha + d_lambda * lag.alpha_rate;
   end.fabric = trial.fabric + d_lambda * lag.fabric_rate;

@@ -179,16 +179,18 @@ struct SanisandTraits {
   /// midpoint of `start` and `end`, ΔL from f = 0 (Newton). False (and `end` unchanged) when
   /// that return does not converge.
   /// On success and with `lag` given, the return's rates are stored there for the next
-  /// sub-increment's lagged_prediction.
+  /// sub-increment's lagged_prediction. Newton starts from `d_lambda_start` (the lagged
+  /// predictor's ΔL, or 0).
   static bool midpoint_correction(const Params&, const State& start, const State& trial,
                                   const Sym3& d_strain, State& end, double p_min,
-                                  double yield_tolerance, StepFlags& flags, Lag* lag = nullptr);
+                                  double yield_tolerance, StepFlags& flags, Lag* lag = nullptr,
+                                  double d_lambda_start = 0.0);
   /// Predictor of the midpoint kernel from the previous return's rates: `end` := `trial`
-  /// returned along `lag` with ΔL = f / denominator (f = yield(trial)). False (and `end`
-  /// unchanged) when the rates belong to another reversal (α_in, p_in of `trial` differ) or
-  /// the prediction leaves p ≤ 0.
+  /// returned along `lag` with ΔL = f / denominator (f = yield(trial)), that ΔL in `d_lambda`.
+  /// False (and `end` unchanged) when the rates belong to another reversal (α_in, p_in of
+  /// `trial` differ), below p_th with Sf on, or when the prediction leaves p ≤ 0.
   static bool lagged_prediction(const Params&, const Lag& lag, const State& trial, double f,
-                                State& end);
+                                State& end, double& d_lambda);
   static Mat6 elastic_tangent(const Params&, const State&);
   static Mat6 elastoplastic_tangent(const Params&, const State&);
   /// Step-doubling error measure in stress units: |Δσ| or p |Δα| (a back-stress error is a

@@ -408,6 +408,24 @@ TEST(SanisandAccuracy, IsoErrorMapMidpointKernel) {
   EXPECT_LE(loose.worst_small, rule.worst_small);
 }
 
+// The iso-error bar under the lagged predictor at the default's rule (the grid's increments
+// take up to ≈ 100 sub-increments, all but the first of a plastic run on lagged rates).
+TEST(SanisandAccuracy, IsoErrorMapLaggedPredictor) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
+  const SanisandState start = sanisand_initial_state(params, isotropic(100e3), 0.555);
+  IntegrationOptions lagged = kDefault;
+  lagged.lagged_predictor = true;
+  const GridErrors with_lag = grid_errors(params, start, lagged);
+  const GridErrors chosen = grid_errors(params, start, kDefault);
+  std::printf(
+      "iso-error worst delta |de|<=1e-4 / =1e-3 (sub-steps over the grid): lagged predictor "
+      "%.2e / %.2e (%ld), the default %.2e / %.2e (%ld)\n",
+      with_lag.worst_small, with_lag.worst_large, with_lag.substeps, chosen.worst_small,
+      chosen.worst_large, chosen.substeps);
+  EXPECT_LT(with_lag.worst_small, 0.01);
+  EXPECT_LT(with_lag.worst_small, 2.0 * chosen.worst_small);
+}
+
 namespace {
 /// A state on the yield surface of the Ottawa reference model after 2000 1e-5 shear
 /// increments (γ_xz) from the K0 state of the DSS workload: loading in simple shear, where the

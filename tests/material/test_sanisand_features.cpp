@@ -49,8 +49,7 @@ ReloadCheck unload_reload(bool overshooting, double amplitude) {
   return check;
 }
 
-SanisandState state_at(const SanisandParams& params, double p, double ratio, double e,
-                       double l) {
+SanisandState state_at(const SanisandParams& params, double p, double ratio, double e, double l) {
   // Triaxial compression state inside the cone, α just behind r, loading in compression.
   const Sym3 r = ratio * tensor::from_components(-1, -1, 2, 0, 0, 0) / 3.0;
   SanisandState s = sanisand_initial_state(params, p * (Sym3::Identity() + r), e);
@@ -196,8 +195,8 @@ TEST(SanisandSf, LiquefactionFactorDecaysUnderDrainedVolumeChange) {
 TEST(SanisandSf, OffIsExactlyTheReferenceModel) {
   // Sf constants must not matter at all when the extension is off.
   const SanisandParams a = sanisand_from_table("toyoura", {}, {.sf = false});
-  const SanisandParams b =
-      sanisand_from_table("toyoura", {{"x", 9.0}, {"c_l", 400.0}, {"p_th_kpa", 40.0}}, {.sf = false});
+  const SanisandParams b = sanisand_from_table(
+      "toyoura", {{"x", 9.0}, {"c_l", 400.0}, {"p_th_kpa", 40.0}}, {.sf = false});
   std::mt19937_64 rng(8);
   for (int i = 0; i < 200; ++i) {
     const SanisandState s = random_state(a, rng);
@@ -225,7 +224,8 @@ TEST(SanisandTangent, ElastoplasticTangentMatchesFiniteDifferences) {
                              tensor::from_voigt_engineering_strain(h * direction), one_step);
     ASSERT_TRUE(plus.info.plastic) << "component " << j;
     const Voigt6 numeric = (tensor::to_voigt_stress(plus.state.stress) -
-                            tensor::to_voigt_stress(loaded.state.stress)) / h;
+                            tensor::to_voigt_stress(loaded.state.stress)) /
+                           h;
     const Voigt6 analytic = loaded.tangent * direction;
     EXPECT_LT((numeric - analytic).norm(), 1e-3 * analytic.norm()) << "component " << j;
     const Voigt6 elastic = SanisandTraits::elastic_tangent(params, loaded.state) * direction;

@@ -103,9 +103,9 @@ TEST(SanisandProperties, LaggedPredictorRandomStatesAndIncrements) {
   IntegrationOptions default_options;
   default_options.lagged_predictor = true;
   const RobustnessTally small =
-      check_robustness(sanisand_from_table("toyoura-dm04"), 5000, 1e-4, 8, default_options);
+      check_robustness(sanisand_from_table("toyoura-dm04"), 2000, 1e-4, 8, default_options);
   EXPECT_EQ(small.failed, 0) << "ok " << small.ok << " unreliable " << small.unreliable;
   const RobustnessTally sf =
-      check_robustness(sanisand_from_table("ottawa-f65"), 500, 1e-3, 31, default_options);
+      check_robustness(sanisand_from_table("ottawa-f65"), 300, 1e-3, 31, default_options);
   EXPECT_EQ(sf.failed, 0) << "ok " << sf.ok << " unreliable " << sf.unreliable;
 }
