@@ -73,10 +73,13 @@ inline int substep_count(double trial_norm, double p, double tolerance, int max_
 
 /// The previous sub-increment's midpoint rates (IntegrationOptions::lagged_predictor), valid
 /// only right after a plastic sub-increment returned by the midpoint pass without a cut-off.
+/// `rates` is written before it is read (`valid`); left uninitialised so that an update with
+/// the option off pays nothing for it.
 template <class M>
 struct LaggedRates {
   typename M::Lag rates;
   bool valid = false;
+  bool store = false;  ///< another sub-increment follows this one: keep its rates
 };
 
 /// Elastic predictor + cutting-plane return over one sub-increment. `state` enters as a copy
@@ -103,19 +106,19 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
   const bool midpoint = options.kernel == PlasticKernel::midpoint;
   typename M::State trial;
   if (midpoint) trial = state;
-  typename M::Lag* rates_out = lag != nullptr ? &lag->rates : nullptr;
+  typename M::Lag* rates_out = lag != nullptr && lag->store ? &lag->rates : nullptr;
   // Lagged predictor: the previous return's rates place the midpoint instead of a fresh
   // cutting-plane iterate (the predictor only places the midpoint, to O(h²), and an O(h) lag
   // in the rates keeps it there). Not after a cut-off in the elastic step; a midpoint pass
   // that does not converge from it starts over from the trial.
   if (midpoint && lag_was_valid && !flags.cut_off) {
-    ++info.iterations;
     double predicted_d_lambda = 0.0;
     if (M::lagged_prediction(params, lag->rates, trial, f, state, predicted_d_lambda)) {
+      ++info.iterations;
       if (M::midpoint_correction(params, start, trial, d_strain, state, p_min,
                                  options.yield_tolerance, flags, rates_out, predicted_d_lambda)) {
         info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
-        lag->valid = !flags.cut_off;
+        lag->valid = rates_out != nullptr && !flags.cut_off;
         return true;
       }
       state = trial;
@@ -132,7 +135,7 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
         M::midpoint_correction(params, start, trial, d_strain, state, p_min,
                                options.yield_tolerance, flags, rates_out)) {
       info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
-      if (lag != nullptr) lag->valid = !flags.cut_off;
+      if (lag != nullptr) lag->valid = rates_out != nullptr && !flags.cut_off;
       return true;
     }
     f = M::yield(params, state);
@@ -192,6 +195,8 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
     State& next = buffers[1 - current_index];
     next = from;
     bool plastic = false;
+    // The last sub-increment's rates would not be read: not stored.
+    lag.store = done + size < total;
     if (integrate_substep<M>(params, from, next, fraction * d_strain, options, p_min, info, plastic,
                              lag_in_use)) {
       current_index = 1 - current_index;

@@ -147,15 +147,16 @@ struct SanisandConstants {
 
 /// What one midpoint return leaves for the next sub-increment's predictor
 /// (IntegrationOptions::lagged_predictor): the change of every returned field per unit ΔL, the
-/// linearisation's denominator, and the reversal it belongs to. Lives in one update call only.
+/// linearisation's denominator, and the reversal it belongs to. Lives in one update call only
+/// and is written before it is read (no initialisers: an update with the option off pays nothing).
 struct SanisandLag {
-  Sym3 stress_rate = Sym3::Zero();  ///< −dσ/dΔL = 2G R' + K D I (K at the mean of sqrt(p))
-  Sym3 alpha_rate = Sym3::Zero();   ///< dα/dΔL = (2/3) h (α_θ^b − α)
-  Sym3 fabric_rate = Sym3::Zero();  ///< Δz / ΔL of the return
-  double liquefaction_rate = 0.0;   ///< Δl / ΔL of the return
-  double denominator = 0.0;         ///< ∂f/∂σ : C^e : R + K_p at the midpoint
-  Sym3 alpha_in = Sym3::Zero();     ///< the reversal the rates belong to
-  double p_in = 0.0;
+  Sym3 stress_rate;          ///< −dσ/dΔL = 2G R' + K D I (K at the mean of sqrt(p))
+  Sym3 alpha_rate;           ///< dα/dΔL = (2/3) h (α_θ^b − α)
+  Sym3 fabric_rate;          ///< Δz / ΔL of the return
+  double liquefaction_rate;  ///< Δl / ΔL of the return
+  double denominator;        ///< ∂f/∂σ : C^e : R + K_p at the midpoint
+  Sym3 alpha_in;             ///< the reversal the rates belong to
+  double p_in;
 };
 
 /// The integration traits of SANISAND (see integrator.hpp).
