@@ -391,6 +391,8 @@ int main(int argc, char** argv) {
       {"midpoint ε_s 5e-2, floor 0.05, θ 0.04", with_rotation(midpoint(5e-2, 0.05), 0.04)},
       {"midpoint ε_s 2e-3, floor 0.01", midpoint(2e-3, 0.01)},
       // The default with the predictor from the previous sub-increment's midpoint rates.
+      {"midpoint ε_s 1e-2, floor 0.01, θ 0.04, lagged predictor",
+       with_lagged_predictor(with_rotation(midpoint(1e-2, 0.01), 0.04))},
       {"midpoint ε_s 2e-2, floor 0.01, θ 0.04, lagged predictor",
        with_lagged_predictor(with_rotation(midpoint(2e-2, 0.01), 0.04))},
       {"midpoint ε_s 1e-4, lagged predictor", with_lagged_predictor(midpoint(1e-4))},

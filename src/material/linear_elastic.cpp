@@ -24,8 +24,9 @@ LinearElasticParams LinearElasticParams::from_moduli(double bulk_modulus, double
 LinearElasticParams LinearElasticParams::from_young(double young_modulus, double poisson_ratio) {
   require_positive("E", young_modulus);
   if (!(poisson_ratio > -1.0 && poisson_ratio < 0.5)) {
-    throw input_error("Poisson's ratio out of range",
-                      {.key = "nu", .value = std::to_string(poisson_ratio), .allowed = "(-1, 0.5)"});
+    throw input_error(
+        "Poisson's ratio out of range",
+        {.key = "nu", .value = std::to_string(poisson_ratio), .allowed = "(-1, 0.5)"});
   }
   return from_moduli(young_modulus / (3.0 * (1.0 - 2.0 * poisson_ratio)),
                      young_modulus / (2.0 * (1.0 + poisson_ratio)));
@@ -53,8 +54,8 @@ UpdateResult<LinearElasticState> update(const LinearElasticParams& params,
   UpdateResult<LinearElasticState> result{start, {}, Mat6::Zero()};
   const double volumetric = strain_increment.trace();
   const Sym3 deviatoric = tensor::deviator(strain_increment);
-  result.state.stress += params.bulk_modulus * volumetric * Sym3::Identity() +
-                         2.0 * params.shear_modulus * deviatoric;
+  result.state.stress +=
+      params.bulk_modulus * volumetric * Sym3::Identity() + 2.0 * params.shear_modulus * deviatoric;
   result.state.void_ratio = (1.0 + start.void_ratio) * std::exp(-volumetric) - 1.0;
   if (options.tangent != TangentKind::none) {
     result.tangent = elastic_stiffness(params.bulk_modulus, params.shear_modulus);

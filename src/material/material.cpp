@@ -42,7 +42,8 @@ constexpr std::array<StateVariableInfo, 21> kSanisandVariables{{
     {"psi", "ψ", "-", "state parameter e - e_c"},
     {"l", "l", "-", "strain liquefaction factor"},
     {"z_norm", "|z|", "-", "norm of the fabric-dilatancy tensor"},
-    {"eq_plastic_strain", "e_eq^p", "-", "equivalent plastic deviatoric strain since the last reversal"},
+    {"eq_plastic_strain", "e_eq^p", "-",
+     "equivalent plastic deviatoric strain since the last reversal"},
     {"p_in", "p_in", "Pa", "mean effective stress at the last reversal"},
     {"alpha_xx", "α_xx", "-", "back-stress ratio"},
     {"alpha_yy", "α_yy", "-", "back-stress ratio"},
@@ -226,8 +227,7 @@ std::optional<double> yield_function_ratio(const MaterialModel& model, const Mat
           return std::nullopt;
         } else if constexpr (std::is_same_v<Params, MohrCoulombParams>) {
           const auto& s = state_of<Params>(state);
-          const double scale =
-              std::max({std::abs(tensor::mean(s.stress)), params.cohesion, 1.0});
+          const double scale = std::max({std::abs(tensor::mean(s.stress)), params.cohesion, 1.0});
           return mohr_coulomb_yield(params, s.stress) / scale;
         } else {
           const auto& s = state_of<Params>(state);

@@ -548,11 +548,13 @@ bool SanisandTraits::lagged_prediction(const Params& constants, const Lag& lag, 
   // first cutting-plane iterate is, and the midpoint it places stays O(h²) accurate. Across a
   // load reversal h = b0 / ((α − α_in) : n) jumps, so the rates are not reused there.
   if (trial.p_in != lag.p_in || trial.alpha_in != lag.alpha_in) return false;
-  const double p_trial = tensor::mean(trial.stress);
-  // Below p_th (Sf) φ = p_r^(x l) and l change by orders of magnitude over a few sub-increments
-  // of the liquefied state: the lag was measured to move the Sf DSS after liquefaction 9 times
-  // further from the accurate reference (docs/material.md, "Lagged-rate predictor").
-  if (params.sf && p_trial < params.p_th) return false;
+  // Not for Sf models (the option leaves their results those of the default): below
+  // p_th φ = p_r^(x l) and l change by orders of magnitude over a few sub-increments of the
+  // liquefied state (the lag there moved the Sf DSS 9 times further from the accurate
+  // reference), and above it the liquefied path turns a 1e-5 p0 difference before liquefaction
+  // into 1e-2 p0 and sub-step counts 1.7 times apart on the 40-cycle DSS (docs/material.md,
+  // "Lagged-rate predictor").
+  if (params.sf) return false;
   d_lambda = f / lag.denominator;
   Sym3 stress = trial.stress - d_lambda * lag.stress_rate;
   if (!(d_lambda > 0.0) || !(tensor::mean(stress) > 0.0) || !stress.allFinite()) return false;

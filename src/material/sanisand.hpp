@@ -189,7 +189,7 @@ struct SanisandTraits {
   /// Predictor of the midpoint kernel from the previous return's rates: `end` := `trial`
   /// returned along `lag` with ΔL = f / denominator (f = yield(trial)), that ΔL in `d_lambda`.
   /// False (and `end` unchanged) when the rates belong to another reversal (α_in, p_in of
-  /// `trial` differ), below p_th with Sf on, or when the prediction leaves p ≤ 0.
+  /// `trial` differ), with Sf on, or when the prediction leaves p ≤ 0.
   static bool lagged_prediction(const Params&, const Lag& lag, const State& trial, double f,
                                 State& end, double& d_lambda);
   static Mat6 elastic_tangent(const Params&, const State&);

@@ -83,37 +83,106 @@ const std::array<SanisandParameterInfo, 28> kParameters{{
 
 SanisandParams ottawa_f65() {
   SanisandParams p;
-  p.G0 = 125; p.nu = 0.33; p.M = 1.26; p.c = 0.8; p.lambda_c = 0.0287; p.e_c0 = 0.78;
-  p.xi = 0.7; p.m = 0.02; p.h0 = 4.6; p.c_h = 0.968; p.n_b = 2.3; p.A0 = 0.5; p.n_d = 2.5;
-  p.z_max = 25; p.c_z = 500; p.p_at = 101.3e3;
-  p.overshooting = true; p.eq_plastic_strain_ref = 1e-4; p.n_bar = 1;
-  p.sf = true; p.x = 5.4; p.c_l = 220; p.p_inr = 25e3; p.a = 8; p.c_r = 0; p.p_th = 10e3;
-  p.f_l = 0.01; p.n_l = 8;
-  p.e_min = 0.5177; p.e_max = 0.8068;
+  p.G0 = 125;
+  p.nu = 0.33;
+  p.M = 1.26;
+  p.c = 0.8;
+  p.lambda_c = 0.0287;
+  p.e_c0 = 0.78;
+  p.xi = 0.7;
+  p.m = 0.02;
+  p.h0 = 4.6;
+  p.c_h = 0.968;
+  p.n_b = 2.3;
+  p.A0 = 0.5;
+  p.n_d = 2.5;
+  p.z_max = 25;
+  p.c_z = 500;
+  p.p_at = 101.3e3;
+  p.overshooting = true;
+  p.eq_plastic_strain_ref = 1e-4;
+  p.n_bar = 1;
+  p.sf = true;
+  p.x = 5.4;
+  p.c_l = 220;
+  p.p_inr = 25e3;
+  p.a = 8;
+  p.c_r = 0;
+  p.p_th = 10e3;
+  p.f_l = 0.01;
+  p.n_l = 8;
+  p.e_min = 0.5177;
+  p.e_max = 0.8068;
   return p;
 }
 
 SanisandParams toyoura_sf() {
   SanisandParams p;
-  p.G0 = 125; p.nu = 0.05; p.M = 1.25; p.c = 0.712; p.lambda_c = 0.019; p.e_c0 = 0.934;
-  p.xi = 0.7; p.m = 0.02; p.h0 = 9; p.c_h = 0.968; p.n_b = 1.25; p.A0 = 0.4; p.n_d = 0.7;
-  p.z_max = 20; p.c_z = 800; p.p_at = 100e3;
-  p.overshooting = true; p.eq_plastic_strain_ref = 1e-4; p.n_bar = 1;
-  p.sf = true; p.x = 4; p.c_l = 50; p.p_inr = 45e3; p.a = 0; p.c_r = 0; p.p_th = 10e3;
-  p.f_l = 0.01; p.n_l = 8;
-  p.e_min = 0.597; p.e_max = 0.977;
+  p.G0 = 125;
+  p.nu = 0.05;
+  p.M = 1.25;
+  p.c = 0.712;
+  p.lambda_c = 0.019;
+  p.e_c0 = 0.934;
+  p.xi = 0.7;
+  p.m = 0.02;
+  p.h0 = 9;
+  p.c_h = 0.968;
+  p.n_b = 1.25;
+  p.A0 = 0.4;
+  p.n_d = 0.7;
+  p.z_max = 20;
+  p.c_z = 800;
+  p.p_at = 100e3;
+  p.overshooting = true;
+  p.eq_plastic_strain_ref = 1e-4;
+  p.n_bar = 1;
+  p.sf = true;
+  p.x = 4;
+  p.c_l = 50;
+  p.p_inr = 45e3;
+  p.a = 0;
+  p.c_r = 0;
+  p.p_th = 10e3;
+  p.f_l = 0.01;
+  p.n_l = 8;
+  p.e_min = 0.597;
+  p.e_max = 0.977;
   return p;
 }
 
 SanisandParams toyoura_dm04() {
   SanisandParams p;
-  p.G0 = 125; p.nu = 0.05; p.M = 1.25; p.c = 0.712; p.lambda_c = 0.019; p.e_c0 = 0.934;
-  p.xi = 0.7; p.m = 0.01; p.h0 = 7.05; p.c_h = 0.968; p.n_b = 1.1; p.A0 = 0.704; p.n_d = 3.5;
-  p.z_max = 4; p.c_z = 600; p.p_at = 100e3;
-  p.overshooting = false; p.eq_plastic_strain_ref = 1e-4; p.n_bar = 1;
-  p.sf = false; p.x = kNaN; p.c_l = kNaN; p.p_inr = kNaN; p.a = kNaN; p.c_r = kNaN;
-  p.p_th = kNaN; p.f_l = kNaN; p.n_l = kNaN;
-  p.e_min = 0.597; p.e_max = 0.977;
+  p.G0 = 125;
+  p.nu = 0.05;
+  p.M = 1.25;
+  p.c = 0.712;
+  p.lambda_c = 0.019;
+  p.e_c0 = 0.934;
+  p.xi = 0.7;
+  p.m = 0.01;
+  p.h0 = 7.05;
+  p.c_h = 0.968;
+  p.n_b = 1.1;
+  p.A0 = 0.704;
+  p.n_d = 3.5;
+  p.z_max = 4;
+  p.c_z = 600;
+  p.p_at = 100e3;
+  p.overshooting = false;
+  p.eq_plastic_strain_ref = 1e-4;
+  p.n_bar = 1;
+  p.sf = false;
+  p.x = kNaN;
+  p.c_l = kNaN;
+  p.p_inr = kNaN;
+  p.a = kNaN;
+  p.c_r = kNaN;
+  p.p_th = kNaN;
+  p.f_l = kNaN;
+  p.n_l = kNaN;
+  p.e_min = 0.597;
+  p.e_max = 0.977;
   return p;
 }
 
@@ -124,8 +193,8 @@ const std::array<SanisandPreset, 3>& presets() {
        "LEAP batch (Gs = 2.665, dry densities 1475-1756 kg/m3)",
        ottawa_f65(), true},
       {"toyoura", "Toyoura sand, SANISAND-Sf",
-       "Barrero, Taiebat & Dafalias (2020) SANISAND-Sf calibration for Toyoura sand",
-       toyoura_sf(), true},
+       "Barrero, Taiebat & Dafalias (2020) SANISAND-Sf calibration for Toyoura sand", toyoura_sf(),
+       true},
       {"toyoura-dm04", "Toyoura sand, original DM04 set (no overshooting correction, no Sf)",
        "Dafalias & Manzari (2004), J. Eng. Mech. 130(6), table 1", toyoura_dm04(), false},
   }};
@@ -134,10 +203,13 @@ const std::array<SanisandPreset, 3>& presets() {
 
 bool active(const SanisandParams& params, SanisandFeature feature) {
   switch (feature) {
-    case F::overshooting: return params.overshooting;
-    case F::sf: return params.sf;
+    case F::overshooting:
+      return params.overshooting;
+    case F::sf:
+      return params.sf;
     case F::core:
-    case F::density: return true;
+    case F::density:
+      return true;
   }
   return true;
 }
@@ -148,7 +220,8 @@ std::string number(double value) {
 }
 
 std::string feature_list(const SanisandParams& params, bool sf_available) {
-  std::string out = params.overshooting ? "overshooting correction on" : "overshooting correction off";
+  std::string out =
+      params.overshooting ? "overshooting correction on" : "overshooting correction off";
   if (!sf_available) return out + ", Sf unavailable";
   return out + (params.sf ? ", Sf on" : ", Sf off");
 }
@@ -161,9 +234,13 @@ bool Bounds::contains(double value) const {
   return above && below;
 }
 
-std::string Bounds::describe() const { return describe_range(min, max, min_open, max_open); }
+std::string Bounds::describe() const {
+  return describe_range(min, max, min_open, max_open);
+}
 
-std::span<const SanisandParameterInfo> sanisand_parameters() { return kParameters; }
+std::span<const SanisandParameterInfo> sanisand_parameters() {
+  return kParameters;
+}
 
 const SanisandParameterInfo* find_sanisand_parameter(std::string_view key) {
   for (const auto& info : kParameters) {
@@ -172,7 +249,9 @@ const SanisandParameterInfo* find_sanisand_parameter(std::string_view key) {
   return nullptr;
 }
 
-std::span<const SanisandPreset> sanisand_presets() { return presets(); }
+std::span<const SanisandPreset> sanisand_presets() {
+  return presets();
+}
 
 const SanisandPreset* find_sanisand_preset(std::string_view name) {
   for (const auto& preset : presets()) {
@@ -192,7 +271,8 @@ void validate(const SanisandParams& params, std::vector<std::string>* warnings) 
     if (!info.physical.contains(value)) {
       throw input_error(fmt::format("SANISAND parameter {} ({}) outside its physical range",
                                     info.key, info.symbol),
-                        {.key = std::string(info.key), .value = number(value),
+                        {.key = std::string(info.key),
+                         .value = number(value),
                          .allowed = info.physical.describe()});
     }
     if (warnings != nullptr && !info.typical.contains(value)) {
@@ -202,13 +282,16 @@ void validate(const SanisandParams& params, std::vector<std::string>* warnings) 
   }
   // The yield cone must lie inside the critical surface in every Lode direction.
   if (!(params.m < params.c * params.M)) {
-    throw input_error("the yield cone opening m must be smaller than c·M (extension critical ratio)",
-                      {.key = "m", .value = number(params.m),
-                       .allowed = fmt::format("< c·M = {}", number(params.c * params.M))});
+    throw input_error(
+        "the yield cone opening m must be smaller than c·M (extension critical ratio)",
+        {.key = "m",
+         .value = number(params.m),
+         .allowed = fmt::format("< c·M = {}", number(params.c * params.M))});
   }
   if (!(params.e_max > params.e_min)) {
     throw input_error("e_max must exceed e_min",
-                      {.key = "e_max", .value = number(params.e_max),
+                      {.key = "e_max",
+                       .value = number(params.e_max),
                        .allowed = fmt::format("> e_min = {}", number(params.e_min))});
   }
 }
@@ -221,8 +304,8 @@ SanisandParams sanisand_from_table(std::string_view preset_name,
   if (preset == nullptr) {
     std::string names;
     for (const auto& p : presets()) names += (names.empty() ? "" : ", ") + std::string(p.name);
-    throw input_error("unknown SANISAND preset", {.key = "preset", .value = std::string(preset_name),
-                                                  .allowed = names});
+    throw input_error("unknown SANISAND preset",
+                      {.key = "preset", .value = std::string(preset_name), .allowed = names});
   }
   SanisandParams params = preset->params;
   if (switches.overshooting) params.overshooting = *switches.overshooting;
@@ -262,9 +345,8 @@ std::string preset_description(std::string_view name) {
     (void)sanisand_from_table(name);  // throws the input error listing the presets
     return {};
   }
-  std::string out = fmt::format("{}: {}\nsource: {}\nfeatures: {}\n\n", preset->name,
-                                preset->title, preset->source,
-                                feature_list(preset->params, preset->sf_available));
+  std::string out = fmt::format("{}: {}\nsource: {}\nfeatures: {}\n\n", preset->name, preset->title,
+                                preset->source, feature_list(preset->params, preset->sf_available));
   out += fmt::format("{:<22} {:>10} {:<5} {}\n", "key", "value", "unit", "meaning");
   for (const auto& info : kParameters) {
     out += fmt::format("{:<22} {:>10} {:<5} {}\n", info.key, number(preset_value(*preset, info)),
@@ -281,10 +363,11 @@ std::string sanisand_markdown_tables() {
   for (std::size_t i = 0; i < presets().size(); ++i) out += "---|";
   out += "---|\n";
   for (const auto& info : kParameters) {
-    out += fmt::format("| `{}` | {} | {} | {} | {} | {} |", info.key, info.symbol, info.unit,
-                       info.physical.describe(), info.typical.describe(),
-                       number(info.default_value));
-    for (const auto& preset : presets()) out += fmt::format(" {} |", number(preset_value(preset, info)));
+    out +=
+        fmt::format("| `{}` | {} | {} | {} | {} | {} |", info.key, info.symbol, info.unit,
+                    info.physical.describe(), info.typical.describe(), number(info.default_value));
+    for (const auto& preset : presets())
+      out += fmt::format(" {} |", number(preset_value(preset, info)));
     out += fmt::format(" {} |\n", info.meaning);
   }
   out += "\n### Presets\n\n| preset | features | source |\n|---|---|---|\n";
@@ -292,8 +375,9 @@ std::string sanisand_markdown_tables() {
     out += fmt::format("| `{}` | {} | {} |\n", preset.name,
                        feature_list(preset.params, preset.sf_available), preset.source);
   }
-  out += "\n### SANISAND state variables (CSV columns)\n\n| name | symbol | unit | meaning |\n"
-         "|---|---|---|---|\n";
+  out +=
+      "\n### SANISAND state variables (CSV columns)\n\n| name | symbol | unit | meaning |\n"
+      "|---|---|---|---|\n";
   for (const auto& variable : state_variables(MaterialModel{SanisandParams{}})) {
     out += fmt::format("| `{}` | {} | {} | {} |\n", variable.name, variable.symbol, variable.unit,
                        variable.meaning);

@@ -93,19 +93,40 @@ TEST(SanisandProperties, MidpointKernelRandomStatesAndIncrements) {
 // sub-increments (where the lagged rates are furthest from the midpoint's and its pass falls
 // back to the cutting-plane predictor most often).
 TEST(SanisandProperties, LaggedPredictorRandomStatesAndIncrements) {
+  // The reference model: the option leaves Sf models on the cutting-plane predictor.
+  const SanisandParams reference = sanisand_from_table("ottawa-f65", {}, {.sf = false});
   IntegrationOptions coarse_options{.substep_tolerance = 0.1,
                                     .rotation_tolerance = kNoRotationBound,
                                     .kernel = PlasticKernel::midpoint};
   coarse_options.lagged_predictor = true;
-  const RobustnessTally coarse =
-      check_robustness(sanisand_from_table("ottawa-f65"), 5000, 1e-2, 20261214, coarse_options);
+  const RobustnessTally coarse = check_robustness(reference, 5000, 1e-2, 20261214, coarse_options);
   EXPECT_LE(coarse.failed, 5) << "ok " << coarse.ok << " unreliable " << coarse.unreliable;
   IntegrationOptions default_options;
   default_options.lagged_predictor = true;
   const RobustnessTally small =
       check_robustness(sanisand_from_table("toyoura-dm04"), 2000, 1e-4, 8, default_options);
   EXPECT_EQ(small.failed, 0) << "ok " << small.ok << " unreliable " << small.unreliable;
-  const RobustnessTally sf =
-      check_robustness(sanisand_from_table("ottawa-f65"), 300, 1e-3, 31, default_options);
-  EXPECT_EQ(sf.failed, 0) << "ok " << sf.ok << " unreliable " << sf.unreliable;
+  const RobustnessTally medium = check_robustness(reference, 300, 1e-3, 31, default_options);
+  EXPECT_EQ(medium.failed, 0) << "ok " << medium.ok << " unreliable " << medium.unreliable;
+}
+
+// With Sf on the option changes nothing: the Sf DSS through liquefaction (p down to a few kPa,
+// l > 0) is bitwise that of the default.
+TEST(SanisandProperties, LaggedPredictorLeavesSfModelsUnchanged) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65");
+  ASSERT_TRUE(params.sf);
+  IntegrationOptions lagged;
+  lagged.lagged_predictor = true;
+  const SanisandState initial =
+      sanisand_initial_state(params, tensor::from_components(51e3, 51e3, 102e3, 0, 0, 0), 0.5836);
+  SanisandState with_default = initial, with_lag = initial;
+  double direction = 1.0;
+  for (int i = 0; i < 8000; ++i) {
+    const Sym3 d = tensor::from_components(0, 0, 0, 0, 0, 0.5 * direction * 1e-5);
+    with_default = update(params, with_default, d, {}).state;
+    with_lag = update(params, with_lag, d, lagged).state;
+    ASSERT_EQ(with_default, with_lag) << "increment " << i;
+    if (direction * with_default.stress(0, 2) >= 0.174 * 102e3) direction = -direction;
+  }
+  EXPECT_GT(with_default.liquefaction_factor, 0.0);
 }
