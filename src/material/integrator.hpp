@@ -110,33 +110,32 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
   // Lagged predictor: the previous return's rates place the midpoint instead of a fresh
   // cutting-plane iterate (the predictor only places the midpoint, to O(h²), and an O(h) lag
   // in the rates keeps it there). Not after a cut-off in the elastic step; a midpoint pass
-  // that does not converge from it starts over from the trial.
-  if (midpoint && lag_was_valid && !flags.cut_off) {
-    double predicted_d_lambda = 0.0;
-    if (M::lagged_prediction(params, lag->rates, trial, f, state, predicted_d_lambda)) {
-      ++info.iterations;
-      if (M::midpoint_correction(params, start, trial, d_strain, state, p_min,
-                                 options.yield_tolerance, flags, rates_out, predicted_d_lambda)) {
-        info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
-        lag->valid = rates_out != nullptr && !flags.cut_off;
-        return true;
-      }
-      state = trial;
-    }
-  }
+  // that does not converge from it starts over from the trial with the cutting plane. One call
+  // site of the midpoint pass for both predictors (a second one cost the default 3 % in
+  // inlining).
+  double d_lambda_start = 0.0;
+  bool lagged = midpoint && lag_was_valid && !flags.cut_off &&
+                M::lagged_prediction(params, lag->rates, trial, f, state, d_lambda_start);
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     ++info.iterations;
-    if (!M::plastic_correction(params, state, f, p_min, flags)) return false;
+    if (!lagged && !M::plastic_correction(params, state, f, p_min, flags)) return false;
     // Midpoint kernel: the first cutting-plane iterate is predictor enough (it only places the
     // midpoint, to O(h²)); the midpoint pass solves f = 0 itself. If it cannot converge (its
     // line from the trial misses the cone, or the return was ill-posed) the cutting plane goes
     // on and its converged, first-order result is kept.
     if (midpoint && iteration == 0 && !flags.normal_fallback &&
         M::midpoint_correction(params, start, trial, d_strain, state, p_min,
-                               options.yield_tolerance, flags, rates_out)) {
+                               options.yield_tolerance, flags, rates_out, d_lambda_start)) {
       info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
       if (lag != nullptr) lag->valid = rates_out != nullptr && !flags.cut_off;
       return true;
+    }
+    if (lagged) {
+      lagged = false;
+      d_lambda_start = 0.0;
+      state = trial;
+      iteration = -1;  // the cutting-plane predictor's first iteration next
+      continue;
     }
     f = M::yield(params, state);
     p = M::pressure(state);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <limits>
 
 #include "core/error.hpp"
 #include "material/integrator.hpp"
@@ -527,7 +528,9 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
         grow_liquefaction_factor(trial.liquefaction_factor, rate, params.n_l, d_lambda);
   }
   flags.cut_off = flags.cut_off || cut_off;
-  if (lag != nullptr) {
+  if (lag != nullptr && params.sf) {
+    lag->p_in = std::numeric_limits<double>::quiet_NaN();  // no p_in matches: never read
+  } else if (lag != nullptr) {
     const double inv_d_lambda = 1.0 / d_lambda;
     lag->stress_rate = tensor::symmetrize(shear_rate);
     lag->stress_rate.diagonal().array() += pressure_rate;
