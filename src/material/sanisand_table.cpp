@@ -81,110 +81,44 @@ const std::array<SanisandParameterInfo, 28> kParameters{{
 }};
 // clang-format on
 
+// The presets as the spec's table lists them, one group of parameters a line.
+// clang-format off
 SanisandParams ottawa_f65() {
   SanisandParams p;
-  p.G0 = 125;
-  p.nu = 0.33;
-  p.M = 1.26;
-  p.c = 0.8;
-  p.lambda_c = 0.0287;
-  p.e_c0 = 0.78;
-  p.xi = 0.7;
-  p.m = 0.02;
-  p.h0 = 4.6;
-  p.c_h = 0.968;
-  p.n_b = 2.3;
-  p.A0 = 0.5;
-  p.n_d = 2.5;
-  p.z_max = 25;
-  p.c_z = 500;
-  p.p_at = 101.3e3;
-  p.overshooting = true;
-  p.eq_plastic_strain_ref = 1e-4;
-  p.n_bar = 1;
-  p.sf = true;
-  p.x = 5.4;
-  p.c_l = 220;
-  p.p_inr = 25e3;
-  p.a = 8;
-  p.c_r = 0;
-  p.p_th = 10e3;
-  p.f_l = 0.01;
-  p.n_l = 8;
-  p.e_min = 0.5177;
-  p.e_max = 0.8068;
+  p.G0 = 125; p.nu = 0.33; p.M = 1.26; p.c = 0.8; p.lambda_c = 0.0287; p.e_c0 = 0.78;
+  p.xi = 0.7; p.m = 0.02; p.h0 = 4.6; p.c_h = 0.968; p.n_b = 2.3; p.A0 = 0.5; p.n_d = 2.5;
+  p.z_max = 25; p.c_z = 500; p.p_at = 101.3e3;
+  p.overshooting = true; p.eq_plastic_strain_ref = 1e-4; p.n_bar = 1;
+  p.sf = true; p.x = 5.4; p.c_l = 220; p.p_inr = 25e3; p.a = 8; p.c_r = 0; p.p_th = 10e3;
+  p.f_l = 0.01; p.n_l = 8;
+  p.e_min = 0.5177; p.e_max = 0.8068;
   return p;
 }
 
 SanisandParams toyoura_sf() {
   SanisandParams p;
-  p.G0 = 125;
-  p.nu = 0.05;
-  p.M = 1.25;
-  p.c = 0.712;
-  p.lambda_c = 0.019;
-  p.e_c0 = 0.934;
-  p.xi = 0.7;
-  p.m = 0.02;
-  p.h0 = 9;
-  p.c_h = 0.968;
-  p.n_b = 1.25;
-  p.A0 = 0.4;
-  p.n_d = 0.7;
-  p.z_max = 20;
-  p.c_z = 800;
-  p.p_at = 100e3;
-  p.overshooting = true;
-  p.eq_plastic_strain_ref = 1e-4;
-  p.n_bar = 1;
-  p.sf = true;
-  p.x = 4;
-  p.c_l = 50;
-  p.p_inr = 45e3;
-  p.a = 0;
-  p.c_r = 0;
-  p.p_th = 10e3;
-  p.f_l = 0.01;
-  p.n_l = 8;
-  p.e_min = 0.597;
-  p.e_max = 0.977;
+  p.G0 = 125; p.nu = 0.05; p.M = 1.25; p.c = 0.712; p.lambda_c = 0.019; p.e_c0 = 0.934;
+  p.xi = 0.7; p.m = 0.02; p.h0 = 9; p.c_h = 0.968; p.n_b = 1.25; p.A0 = 0.4; p.n_d = 0.7;
+  p.z_max = 20; p.c_z = 800; p.p_at = 100e3;
+  p.overshooting = true; p.eq_plastic_strain_ref = 1e-4; p.n_bar = 1;
+  p.sf = true; p.x = 4; p.c_l = 50; p.p_inr = 45e3; p.a = 0; p.c_r = 0; p.p_th = 10e3;
+  p.f_l = 0.01; p.n_l = 8;
+  p.e_min = 0.597; p.e_max = 0.977;
   return p;
 }
 
 SanisandParams toyoura_dm04() {
   SanisandParams p;
-  p.G0 = 125;
-  p.nu = 0.05;
-  p.M = 1.25;
-  p.c = 0.712;
-  p.lambda_c = 0.019;
-  p.e_c0 = 0.934;
-  p.xi = 0.7;
-  p.m = 0.01;
-  p.h0 = 7.05;
-  p.c_h = 0.968;
-  p.n_b = 1.1;
-  p.A0 = 0.704;
-  p.n_d = 3.5;
-  p.z_max = 4;
-  p.c_z = 600;
-  p.p_at = 100e3;
-  p.overshooting = false;
-  p.eq_plastic_strain_ref = 1e-4;
-  p.n_bar = 1;
-  p.sf = false;
-  p.x = kNaN;
-  p.c_l = kNaN;
-  p.p_inr = kNaN;
-  p.a = kNaN;
-  p.c_r = kNaN;
-  p.p_th = kNaN;
-  p.f_l = kNaN;
-  p.n_l = kNaN;
-  p.e_min = 0.597;
-  p.e_max = 0.977;
+  p.G0 = 125; p.nu = 0.05; p.M = 1.25; p.c = 0.712; p.lambda_c = 0.019; p.e_c0 = 0.934;
+  p.xi = 0.7; p.m = 0.01; p.h0 = 7.05; p.c_h = 0.968; p.n_b = 1.1; p.A0 = 0.704; p.n_d = 3.5;
+  p.z_max = 4; p.c_z = 600; p.p_at = 100e3;
+  p.overshooting = false; p.eq_plastic_strain_ref = 1e-4; p.n_bar = 1;
+  p.sf = false; p.x = kNaN; p.c_l = kNaN; p.p_inr = kNaN; p.a = kNaN; p.c_r = kNaN;
+  p.p_th = kNaN; p.f_l = kNaN; p.n_l = kNaN;
+  p.e_min = 0.597; p.e_max = 0.977;
   return p;
 }
+// clang-format on
 
 const std::array<SanisandPreset, 3>& presets() {
   static const std::array<SanisandPreset, 3> table{{

@@ -439,6 +439,19 @@ SanisandState sheared_state(const SanisandParams& params) {
   return state;
 }
 
+/// Relative stress error of `coarse` against `steps` equal cutting-plane steps of `d` from
+/// `start` (ε_f 1e-12, no sub-stepping): the accurate end of the same increment.
+double error_against_fine_steps(const SanisandParams& params, const SanisandState& start,
+                                const Sym3& d, int steps, const SanisandState& coarse) {
+  SanisandState fine = start;
+  const IntegrationOptions reference{.substep_tolerance = kNoSubstepping,
+                                     .yield_tolerance = 1e-12,
+                                     .kernel = PlasticKernel::cutting_plane};
+  for (int i = 0; i < steps; ++i)
+    fine = update(params, fine, d / static_cast<double>(steps), reference).state;
+  return tensor::norm(coarse.stress - fine.stress) / tensor::mean(fine.stress);
+}
+
 /// Stress error of one kernel step over a shear sub-increment `d_gamma` against 4096 steps.
 double shear_step_error(const SanisandParams& params, const SanisandState& start, double d_gamma,
                         PlasticKernel kernel) {
@@ -446,12 +459,7 @@ double shear_step_error(const SanisandParams& params, const SanisandState& start
   const IntegrationOptions one{.substep_tolerance = kNoSubstepping, .kernel = kernel};
   const auto coarse = update(params, start, d, one);
   EXPECT_TRUE(coarse.info.plastic);
-  SanisandState fine = start;
-  const IntegrationOptions reference{.substep_tolerance = kNoSubstepping,
-                                     .yield_tolerance = 1e-12,
-                                     .kernel = PlasticKernel::cutting_plane};
-  for (int i = 0; i < 4096; ++i) fine = update(params, fine, d / 4096.0, reference).state;
-  return tensor::norm(coarse.state.stress - fine.stress) / tensor::mean(fine.stress);
+  return error_against_fine_steps(params, start, d, 4096, coarse.state);
 }
 }  // namespace
 
@@ -493,12 +501,7 @@ double two_step_shear_error(const SanisandParams& params, const SanisandState& s
   const auto coarse = update(params, start, d, two);
   EXPECT_EQ(coarse.info.substeps, 2);
   EXPECT_EQ(coarse.info.status, Status::ok);
-  SanisandState fine = start;
-  const IntegrationOptions reference{.substep_tolerance = kNoSubstepping,
-                                     .yield_tolerance = 1e-12,
-                                     .kernel = PlasticKernel::cutting_plane};
-  for (int i = 0; i < 8192; ++i) fine = update(params, fine, d / 8192.0, reference).state;
-  return tensor::norm(coarse.state.stress - fine.stress) / tensor::mean(fine.stress);
+  return error_against_fine_steps(params, start, d, 8192, coarse.state);
 }
 }  // namespace
 
