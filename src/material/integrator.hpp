@@ -7,9 +7,10 @@
 // A model plugs in through a traits type `M` with static members (see SanisandTraits):
 //   using Params; using State;
 //   double pressure(const State&);
-//   double trial_stress_norm(const Params&, const State&, const Sym3& d_strain);
-//   double trial_rotation(const Params&, const State&, const Sym3& d_strain, double p_rule);
-//                                                 // |Δ(s − pα)_⊥n| / cone radius at p_rule
+//   TrialMeasures trial_measures(const Params&, const State&, const Sym3& d_strain,
+//                                double p_rule, bool with_rotation);
+//                                                 // |Δσ_trial| and |Δ(s − pα)_⊥n| / cone
+//                                                 // radius at p_rule (0 unless requested)
 //   bool elastic_predictor(const Params&, State& state, const Sym3& d_strain, double p_min,
 //                          StepFlags&);           // exact elastic step; false = cannot (halve)
 //   void begin_plastic(const Params&, const State& start, State& trial);  // reversal rules
@@ -70,6 +71,12 @@ inline int substep_count(double trial_norm, double p, double tolerance, int max_
   return k;
 }
 }  // namespace detail
+
+/// What the sub-stepping rule measures of an increment's elastic trial (traits `trial_measures`).
+struct TrialMeasures {
+  double stress_norm = 0.0;  ///< |Δσ_trial|
+  double rotation = 0.0;     ///< trial move across n in cone radii at p_rule (0 if not asked)
+};
 
 /// The previous sub-increment's midpoint rates (IntegrationOptions::lagged_predictor), valid
 /// only right after a plastic sub-increment returned by the midpoint pass without a cut-off.
@@ -161,15 +168,17 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
   const double p_start = M::pressure(start);
   bool cap_hit = false;
   const double p_rule = std::max(p_start, options.substep_floor_ratio * p_at);
-  int k = substep_count(M::trial_stress_norm(params, start, d_strain), p_rule,
-                        options.substep_tolerance, options.max_substeps, cap_hit);
   // The rotation bound is a second bound of the same rule: ε_s = inf still disables sub-stepping.
-  if (options.substep_tolerance < std::numeric_limits<double>::infinity() &&
-      options.rotation_tolerance < std::numeric_limits<double>::infinity()) {
+  const bool rotation_bound = options.substep_tolerance < std::numeric_limits<double>::infinity() &&
+                              options.rotation_tolerance < std::numeric_limits<double>::infinity();
+  // One call for both measures: they share the trial's moduli.
+  const TrialMeasures trial = M::trial_measures(params, start, d_strain, p_rule, rotation_bound);
+  int k = substep_count(trial.stress_norm, p_rule, options.substep_tolerance, options.max_substeps,
+                        cap_hit);
+  if (rotation_bound) {
     bool rotation_cap_hit = false;
-    k = std::max(k,
-                 substep_count(M::trial_rotation(params, start, d_strain, p_rule), 1.0,
-                               options.rotation_tolerance, options.max_substeps, rotation_cap_hit));
+    k = std::max(k, substep_count(trial.rotation, 1.0, options.rotation_tolerance,
+                                  options.max_substeps, rotation_cap_hit));
     cap_hit = cap_hit || rotation_cap_hit;
   }
   info.substep_cap_hit = cap_hit;

@@ -201,24 +201,21 @@ double SanisandTraits::yield(const Params& constants, const State& state) {
   return std::sqrt(distance.squaredNorm()) - constants.cone * p;
 }
 
-double SanisandTraits::trial_stress_norm(const Params& constants, const State& state,
-                                         const Sym3& d_strain) {
-  const double G = constants.shear_factor * void_ratio_stiffness(state.void_ratio) *
-                   std::sqrt(tensor::mean(state.stress));
-  const double K = constants.bulk_to_shear * G;
-  const double volumetric = d_strain.trace();
-  const double deviatoric = tensor::norm(tensor::deviator(d_strain));
-  const double dp = K * volumetric;
-  return std::sqrt(4.0 * G * G * deviatoric * deviatoric + 3.0 * dp * dp);
-}
-
-double SanisandTraits::trial_rotation(const Params& constants, const State& state,
-                                      const Sym3& d_strain, double p_rule) {
+TrialMeasures SanisandTraits::trial_measures(const Params& constants, const State& state,
+                                             const Sym3& d_strain, double p_rule,
+                                             bool with_rotation) {
   const double p = tensor::mean(state.stress);
   const double G = constants.shear_factor * void_ratio_stiffness(state.void_ratio) * std::sqrt(p);
-  const double dp = constants.bulk_to_shear * G * d_strain.trace();
+  const double K = constants.bulk_to_shear * G;
+  const double volumetric = d_strain.trace();
+  const Sym3 d_deviator = tensor::deviator(d_strain);
+  const double deviatoric = tensor::norm(d_deviator);
+  const double dp = K * volumetric;
+  TrialMeasures measures;
+  measures.stress_norm = std::sqrt(4.0 * G * G * deviatoric * deviatoric + 3.0 * dp * dp);
+  if (!with_rotation) return measures;
   // The trial moves s − pα (α frozen) by 2G Δe − Δp α; only its part across n rotates n.
-  const Sym3 move = (2.0 * G) * tensor::deviator(d_strain) - dp * state.alpha;
+  const Sym3 move = (2.0 * G) * d_deviator - dp * state.alpha;
   // On the surface (|s − pα| = sqrt(2/3) m p) the part along n is move : n. Inside the cone the
   // direction of s − pα is set by the last few increments (on the axis, every initial state, it
   // is not defined) and says little about where the trial meets the cone: the projection fades
@@ -230,7 +227,8 @@ double SanisandTraits::trial_rotation(const Params& constants, const State& stat
   const double along =
       move.cwiseProduct(distance).sum() / std::max(distance_norm, constants.cone * p);
   const double across = std::sqrt(std::max(move.squaredNorm() - along * along, 0.0));
-  return across / (constants.cone * p_rule);
+  measures.rotation = across / (constants.cone * p_rule);
+  return measures;
 }
 
 bool SanisandTraits::elastic_predictor(const Params& constants, State& state, const Sym3& d_strain,

@@ -165,8 +165,8 @@ struct SanisandTraits {
   using State = SanisandState;
   using Lag = SanisandLag;
   static double pressure(const State& state) { return tensor::mean(state.stress); }
-  static double trial_stress_norm(const Params&, const State&, const Sym3& d_strain);
-  static double trial_rotation(const Params&, const State&, const Sym3& d_strain, double p_rule);
+  static TrialMeasures trial_measures(const Params&, const State&, const Sym3& d_strain,
+                                      double p_rule, bool with_rotation);
   static bool elastic_predictor(const Params&, State&, const Sym3& d_strain, double p_min,
                                 StepFlags& flags);
   static void begin_plastic(const Params&, const State& start, State& trial);

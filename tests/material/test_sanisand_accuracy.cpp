@@ -492,7 +492,9 @@ double two_step_shear_error(const SanisandParams& params, const SanisandState& s
   const Sym3 d = tensor::from_components(0, 0, 0, 0, 0, d_gamma);  // 2 × ½ γ
   const SanisandConstants constants(params);
   // ε_s such that the pressure rule asks for exactly two sub-increments (no floor, no θ).
-  const double trial = SanisandTraits::trial_stress_norm(constants, start, d);
+  const double trial =
+      SanisandTraits::trial_measures(constants, start, d, tensor::mean(start.stress), false)
+          .stress_norm;
   IntegrationOptions two{.substep_tolerance = trial / (1.5 * tensor::mean(start.stress)),
                          .substep_floor_ratio = 0.0,
                          .rotation_tolerance = kNoSubstepping,
