@@ -196,15 +196,21 @@ double phase_tolerant_difference(const Run& a, const Run& reference, double scal
   return worst;
 }
 
-// Rows name every option they depend on: the library's default (midpoint kernel, ε_s 3e-3, floor
-// 0.01 p_at) is itself one of the rows, and the study's reference is the cutting plane.
-IntegrationOptions cutting_plane(double substep_tolerance, double floor_ratio) {
+// Rows name every option they depend on: the library's default (midpoint kernel, ε_s 1e-2,
+// θ 0.04, floor 0.01 p_at) is itself one of the rows, and the study's reference is the cutting
+// plane. The pressure rule alone (no rotation bound, which came later) is the base of every row.
+IntegrationOptions pressure_rule(PlasticKernel kernel, double substep_tolerance,
+                                 double floor_ratio) {
   IntegrationOptions options;
-  options.rotation_tolerance = std::numeric_limits<double>::infinity();  // predates it
-  options.kernel = PlasticKernel::cutting_plane;
+  options.rotation_tolerance = std::numeric_limits<double>::infinity();
+  options.kernel = kernel;
   options.substep_tolerance = substep_tolerance;
   options.substep_floor_ratio = floor_ratio;
   return options;
+}
+
+IntegrationOptions cutting_plane(double substep_tolerance, double floor_ratio) {
+  return pressure_rule(PlasticKernel::cutting_plane, substep_tolerance, floor_ratio);
 }
 
 IntegrationOptions with_yield_tolerance(IntegrationOptions options, double yield_tolerance) {
@@ -225,12 +231,7 @@ IntegrationOptions controlled(double tolerance) {
 }
 
 IntegrationOptions midpoint(double substep_tolerance, double floor_ratio = 0.03) {
-  IntegrationOptions options;
-  options.rotation_tolerance = std::numeric_limits<double>::infinity();  // predates it
-  options.kernel = PlasticKernel::midpoint;
-  options.substep_tolerance = substep_tolerance;
-  options.substep_floor_ratio = floor_ratio;
-  return options;
+  return pressure_rule(PlasticKernel::midpoint, substep_tolerance, floor_ratio);
 }
 
 IntegrationOptions with_rotation(IntegrationOptions options, double rotation_tolerance) {
