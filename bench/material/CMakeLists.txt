@@ -23,3 +23,9 @@ liquefy_apply_flags(state_hash)
 add_executable(triaxial_probe triaxial_probe.cpp)
 target_link_libraries(triaxial_probe PRIVATE liquefy::material)
 liquefy_apply_flags(triaxial_probe)
+
+# Open-loop path error of option sets on the recorded cyclic histories against an accurate
+# reference (docs/material.md, "Open-loop path error (bench histories)").
+add_executable(path_error path_error.cpp)
+target_link_libraries(path_error PRIVATE liquefy::material)
+liquefy_apply_flags(path_error)
