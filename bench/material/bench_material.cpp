@@ -146,6 +146,13 @@ const IntegrationOptions kRotation3e2{.substep_tolerance = 5e-2,
                                       .substep_floor_ratio = 0.01,
                                       .rotation_tolerance = 0.03,
                                       .kernel = PlasticKernel::midpoint};
+// The relaxed-direction midpoint kernel (docs/material.md, "Relaxed-direction midpoint kernel")
+// at the rule it was chosen with: ε_s 2e-2, θ 0.3, floor 0.01 p_at.
+const IntegrationOptions kRelaxed{.substep_tolerance = 2e-2,
+                                  .yield_tolerance = 1e-9,
+                                  .substep_floor_ratio = 0.01,
+                                  .rotation_tolerance = 0.3,
+                                  .kernel = PlasticKernel::relaxed_midpoint};
 // The default with IntegrationOptions::lagged_predictor (docs/material.md, "Lagged-rate
 // predictor").
 const IntegrationOptions kLaggedPredictor = [] {
@@ -180,6 +187,7 @@ const RowSet kRowSets[] = {
     {"_Rotation4e2", kRotation4e2, {}},
     {"_Rotation3e2", kRotation3e2, {}},
     {"_LaggedPredictor", kLaggedPredictor, {}},
+    {"_Relaxed", kRelaxed, {}},
 };
 
 [[maybe_unused]] const bool kRegistered = [] {

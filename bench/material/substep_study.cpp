@@ -239,6 +239,11 @@ IntegrationOptions with_rotation(IntegrationOptions options, double rotation_tol
   return options;
 }
 
+IntegrationOptions relaxed(double substep_tolerance, double rotation_tolerance) {
+  return with_rotation(pressure_rule(PlasticKernel::relaxed_midpoint, substep_tolerance, 0.01),
+                       rotation_tolerance);
+}
+
 IntegrationOptions with_lagged_predictor(IntegrationOptions options) {
   options.lagged_predictor = true;
   return options;
@@ -398,6 +403,14 @@ int main(int argc, char** argv) {
        with_lagged_predictor(with_rotation(midpoint(2e-2, 0.01), 0.04))},
       {"midpoint ε_s 1e-4, lagged predictor", with_lagged_predictor(midpoint(1e-4))},
       {"midpoint ε_s 1.5e-3, floor 0.01", midpoint(1.5e-3, 0.01)},
+      // Relaxed-direction midpoint kernel (floor 0.01 p_at).
+      {"relaxed ε_s 1e-2, θ 0.04", relaxed(1e-2, 0.04)},
+      {"relaxed ε_s 1e-2, θ 0.2", relaxed(1e-2, 0.2)},
+      {"relaxed ε_s 1e-2, θ 0.3", relaxed(1e-2, 0.3)},
+      {"relaxed ε_s 2e-2, θ 0.2", relaxed(2e-2, 0.2)},
+      {"relaxed ε_s 2e-2, θ 0.3", relaxed(2e-2, 0.3)},
+      {"relaxed ε_s 3e-2, θ 0.3", relaxed(3e-2, 0.3)},
+      {"relaxed ε_s 5e-2, θ 0.3", relaxed(5e-2, 0.3)},
   };
   if (accurate_reference) {
     std::swap(variants[0], variants[1]);

@@ -19,9 +19,13 @@
 //   bool midpoint_correction(const Params&, const State& start, const State& trial,
 //                            const Sym3& d_strain, State& end, double p_min,
 //                            double yield_tolerance, StepFlags&, Lag* lag,
-//                            double d_lambda_start);
+//                            double d_lambda_start, const RelaxedFlow* flow);
 //                                                 // PlasticKernel::midpoint (second pass);
-//                                                 // stores its rates in *lag when given
+//                                                 // stores its rates in *lag when given;
+//                                                 // flow: direction of relaxed_midpoint
+//   struct RelaxedFlow { Sym3 direction; bool valid; };
+//   bool relaxed_prediction(const Params&, const State& start, const State& trial, double f,
+//                           State& end, RelaxedFlow& flow);  // relaxed_midpoint's predictor
 //   using Lag;                                    // rates of one midpoint return
 //   bool lagged_prediction(const Params&, const Lag&, const State& trial, double f,
 //                          State& end, double& d_lambda);  // predictor from the last rates
@@ -110,7 +114,8 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
   }
   plastic = true;
   M::begin_plastic(params, start, state);
-  const bool midpoint = options.kernel == PlasticKernel::midpoint;
+  const bool relaxed = options.kernel == PlasticKernel::relaxed_midpoint;
+  const bool midpoint = options.kernel == PlasticKernel::midpoint || relaxed;
   typename M::State trial;
   if (midpoint) trial = state;
   typename M::Lag* rates_out = lag != nullptr && lag->store ? &lag->rates : nullptr;
@@ -121,8 +126,17 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
   // site of the midpoint pass for both predictors (a second one cost the default 3 % in
   // inlining).
   double d_lambda_start = 0.0;
-  bool lagged = midpoint && lag_was_valid && !flags.cut_off &&
+  bool lagged = midpoint && !relaxed && lag_was_valid && !flags.cut_off &&
                 M::lagged_prediction(params, lag->rates, trial, f, state, d_lambda_start);
+  // Relaxed-direction kernel: its own predictor (the start state's rates along the relaxed
+  // direction) in place of the cutting-plane iterate, and that direction for the midpoint
+  // pass. Where the start is not on the cone the cutting-plane iterate predicts.
+  typename M::RelaxedFlow relaxed_flow;
+  if (relaxed && !flags.cut_off &&
+      M::relaxed_prediction(params, start, trial, f, state, relaxed_flow)) {
+    lagged = true;
+    d_lambda_start = relaxed_flow.d_lambda;
+  }
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     ++info.iterations;
     if (!lagged && !M::plastic_correction(params, state, f, p_min, flags)) return false;
@@ -132,7 +146,8 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
     // on and its converged, first-order result is kept.
     if (midpoint && iteration == 0 && !flags.normal_fallback &&
         M::midpoint_correction(params, start, trial, d_strain, state, p_min,
-                               options.yield_tolerance, flags, rates_out, d_lambda_start)) {
+                               options.yield_tolerance, flags, rates_out, d_lambda_start,
+                               relaxed ? &relaxed_flow : nullptr)) {
       info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
       if (lag != nullptr) lag->valid = rates_out != nullptr && !flags.cut_off;
       return true;

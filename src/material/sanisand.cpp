@@ -192,6 +192,74 @@ double sf_factor(const SanisandConstants& constants, double p, double l) {
   if (base == 1.0) return 1.0 + params.f_l;
   return std::pow(base, params.x * l) + params.f_l;
 }
+
+/// Flow direction of a plastic sub-increment on the narrow cone (PlasticKernel::relaxed_midpoint).
+/// The elastic trial moves y = s − pα by M. y first moves elastically until it meets the cone
+/// (at once when the start is on it and M points out), then n = y/|y| turns along the great
+/// circle towards ê = unit(M + drive): with the cone's radius ρ and the drive frozen,
+/// dn/dλ = (ê − (ê·n) n) |M + drive| / ρ, so tan(φ/2) = tan(φ_c/2) e^(−μλ), μ = |M + drive|/ρ
+/// over the rest of the sub-increment. The strain drives the plastic multiplier, dL ∝ n · M, so
+/// the flow direction is ∫ n (n · ê_M) dλ, in closed form from ∫cos²φ = 1 − Δcos φ/μ and
+/// ∫sin φ cos φ = Δ(−sin φ)/μ. `y0` is y at the start, `move` the trial's change of it (α
+/// frozen), `radius0` the cone's radius at the start and `radius` the one the rotation runs on.
+/// False where the model does not apply (the trial does not leave the cone, or y would have to
+/// move against the flow); the caller keeps its own n.
+bool relaxed_direction(const Sym3& y0, const Sym3& move, double radius0, double radius,
+                       const Sym3& drive, Sym3& direction) {
+  // Everything lies in the span of y0, M and the drive: six dot products, scalar algebra, and
+  // one combination of the three at the end.
+  const double inv_radius0 = 1.0 / radius0, inv_radius = 1.0 / radius;
+  // In cone radii: Y = y0/ρ0 (|Y| ≤ 1 inside the cone), M = move/ρ, Dr = drive/ρ.
+  const double YY = y0.squaredNorm() * inv_radius0 * inv_radius0;
+  const double YM = y0.cwiseProduct(move).sum() * inv_radius0 * inv_radius;
+  const double YD = y0.cwiseProduct(drive).sum() * inv_radius0 * inv_radius;
+  const double MM = move.squaredNorm() * inv_radius * inv_radius;
+  const double MD = move.cwiseProduct(drive).sum() * inv_radius * inv_radius;
+  const double DD = drive.squaredNorm() * inv_radius * inv_radius;
+  if (!(MM > 1e-30)) return false;
+  // Elastic part: |Y + λ M| = 1 at the outgoing root λ_c (0 when on the cone moving out).
+  const double lambda_c = (-YM + std::sqrt(YM * YM + MM * std::max(1.0 - YY, 0.0))) / MM;
+  if (!(lambda_c < 1.0)) return false;
+  const double crossing = std::sqrt(YY + lambda_c * (2.0 * YM + lambda_c * MM));  // |C|
+  if (!(crossing > 0.5)) return false;
+  const double total = std::sqrt(std::max(MM + 2.0 * MD + DD, 0.0));  // |M + Dr|
+  if (!(total > 1e-15)) return false;
+  const double move_norm = std::sqrt(MM);
+  // n_c = C/|C|, ê = (M + Dr)/|M + Dr|, t = (n_c − cos φ0 ê)/sin φ0, strain direction M/|M|.
+  const double cos0 = ((YM + YD) + lambda_c * (MM + MD)) / (crossing * total);
+  if (!(cos0 > 0.0)) return false;
+  const double sin0 = std::sqrt(std::max(1.0 - cos0 * cos0, 0.0));
+  const double mu = total * (1.0 - lambda_c);
+  const double coef_c = 1.0 / crossing;  // n_c = coef_c (Y + λ_c M)
+  if (!(sin0 > 1e-8) || !(mu > 1e-12)) {
+    direction = (coef_c * inv_radius0) * y0 + (coef_c * lambda_c * inv_radius) * move;
+    return true;
+  }
+  // u = tan(φ/2); the changes of cos φ and sin φ over the step with expm1, so that they keep
+  // their digits for small μ (e^(−2μ) − 1 = (e^(−μ) − 1)(e^(−μ) + 1)).
+  const double u0 = sin0 / (1.0 + cos0);
+  const double em1 = std::expm1(-mu);
+  const double u1 = u0 * (1.0 + em1);
+  const double inv_denominator = 1.0 / ((1.0 + u0 * u0) * (1.0 + u1 * u1));
+  const double d_cos = -2.0 * u0 * u0 * em1 * (2.0 + em1) * inv_denominator;
+  const double d_minus_sin = -2.0 * u0 * em1 * (1.0 - u0 * u1) * inv_denominator;
+  const double mean_cos2 = 1.0 - d_cos / mu, mean_sin_cos = d_minus_sin / mu;
+  const double e_along = (MM + MD) / (total * move_norm);
+  const double nc_along = (YM + lambda_c * MM) / (crossing * move_norm);
+  const double t_along = (nc_along - cos0 * e_along) / sin0;
+  const double w_e = mean_cos2 * e_along + mean_sin_cos * t_along;
+  const double w_t = mean_sin_cos * e_along + (1.0 - mean_cos2) * t_along;
+  const double w_norm = std::sqrt(w_e * w_e + w_t * w_t);
+  if (!(w_norm > 0.0)) return false;
+  // w_e ê + w_t t in Y, M, Dr, then back to stress units.
+  const double a_e = w_e / (w_norm * total), a_t = w_t / (w_norm * sin0);
+  const double coef_y = a_t * coef_c;
+  const double coef_d = a_e - a_t * cos0 / total;
+  const double coef_m = coef_d + a_t * coef_c * lambda_c;
+  direction =
+      (coef_y * inv_radius0) * y0 + (coef_m * inv_radius) * move + (coef_d * inv_radius) * drive;
+  return true;
+}
 }  // namespace
 
 double SanisandTraits::yield(const Params& constants, const State& state) {
@@ -384,10 +452,90 @@ bool SanisandTraits::plastic_correction(const Params& constants, State& state, d
   return true;
 }
 
+bool SanisandTraits::relaxed_prediction(const Params& constants, const State& start,
+                                        const State& trial, double f, State& end,
+                                        RelaxedFlow& flow) {
+  const SanisandParams& params = *constants.params;
+  const double p = tensor::mean(start.stress);
+  const Sym3 distance = start.stress - p * (start.alpha + Sym3::Identity());
+  const double distance_norm = std::sqrt(distance.squaredNorm());
+  // y = s − pα at the start (σ − p(I + α) = s − pα) and its move by the trial, α frozen.
+  const double p_trial = tensor::mean(trial.stress);
+  const Sym3 move = trial.stress - p_trial * (start.alpha + Sym3::Identity()) - distance;
+  const double radius = constants.cone * p;
+  // The start's n is exact only on the cone; a start inside it (the sub-increment that
+  // reaches the cone) is predicted by the cutting plane, and its direction is the relaxation
+  // from where the trial meets the cone, without the flow's drive.
+  if (!(distance_norm > 0.5 * constants.cone * p)) {
+    flow.valid = relaxed_direction(distance, move, radius, radius, Sym3::Zero(), flow.direction);
+    return false;
+  }
+  const Sym3 n = distance * (1.0 / distance_norm);
+  const double sqrt_p = std::sqrt(p);
+  const double G = constants.shear_factor * void_ratio_stiffness(start.void_ratio) * sqrt_p;
+  const double K = constants.bulk_to_shear * G;
+  const Sym3 n2 = n * n;
+  const double tr_n3 = n2.cwiseProduct(n).sum();
+  const double cos3theta = std::clamp(kSqrt6 * tr_n3, -1.0, 1.0);
+  const double g = lode_interpolation(params.c, cos3theta);
+  const double psi = state_parameter(constants, start.void_ratio, p);
+  const double alpha_n = start.alpha.cwiseProduct(n).sum();
+  const double gM = g * params.M;
+  const double bound_coef = kSqrt2over3 * (gM * std::exp(-params.n_b * psi) - params.m);
+  const double dilatancy_coef = kSqrt2over3 * (gM * std::exp(params.n_d * psi) - params.m);
+  const double phi = sf_factor(constants, p, start.liquefaction_factor);
+  const double A_d = params.A0 * phi * (1.0 + macaulay(start.fabric.cwiseProduct(n).sum()));
+  const double D = A_d * (dilatancy_coef - alpha_n);
+  // α_in of the trial: the reversal rule has run.
+  const double reversal_distance =
+      std::max(alpha_n - trial.alpha_in.cwiseProduct(n).sum(), kReversalDistanceFloor);
+  const double h = constants.b0_factor * phi * (1.0 - params.c_h * start.void_ratio) /
+                   (sqrt_p * reversal_distance);
+  const double lode_weight = constants.lode_ratio * g;
+  const double B = 1.0 + 1.5 * lode_weight * cos3theta;
+  const double C = 3.0 * std::sqrt(1.5) * lode_weight;
+  const double K_p = 2.0 / 3.0 * p * h * (bound_coef - alpha_n);
+  const double df_Ce_R = 2.0 * G * (B - C * tr_n3) - K * D * (alpha_n + constants.cone);
+  const double denominator = df_Ce_R + K_p;
+  if (!(denominator > kIllPosedRatio * (std::abs(K_p) + std::abs(df_Ce_R)))) return false;
+  const double d_lambda = f / denominator;
+  // dy_⊥ = dL [2 G C (n² − I/3) + (K D + (2/3) p h) α]_⊥: the Lode term of the flow, the
+  // dilatancy's change of p and the back-stress's hardening move y across n besides the strain.
+  const Sym3 flow_drive = d_lambda * ((K * D + 2.0 / 3.0 * p * h) * start.alpha +
+                                      (2.0 * G * C) * (n2 - Sym3::Identity() * (1.0 / 3.0)));
+  if (!flow_drive.allFinite()) return false;
+  Sym3 direction = n;
+  if (!relaxed_direction(distance, move, radius, radius, flow_drive, direction)) direction = n;
+  const Sym3 R_dev = B * direction - C * (direction * direction) + (C / 3.0) * Sym3::Identity();
+  Sym3 stress = trial.stress - (d_lambda * 2.0 * G) * R_dev;
+  stress.diagonal().array() -= d_lambda * K * D;
+  if (!(tensor::mean(stress) > 0.0) || !stress.allFinite()) return false;
+  end.stress = tensor::symmetrize(stress);
+  end.alpha = tensor::symmetrize(
+      Sym3(trial.alpha + (d_lambda * 2.0 / 3.0 * h) * (bound_coef * direction - trial.alpha)));
+  // z and l as the cutting-plane iterate moves them: with c_z ≈ 500 the fabric changes by
+  // O(1) of itself within a dilative sub-increment, and the midpoint's z : n must see that.
+  const double plastic_volumetric = d_lambda * D;
+  if (plastic_volumetric < 0.0) {
+    const double decay = std::exp(params.c_z * plastic_volumetric);
+    end.fabric = decay * trial.fabric - ((1.0 - decay) * params.z_max) * direction;
+  }
+  if (params.sf && d_lambda > 0.0 && p < params.p_th) {
+    const double rate =
+        constants.cyclic_pressure_factor(trial.p_in) * params.c_l * (1.0 - p * constants.inv_p_th);
+    end.liquefaction_factor =
+        grow_liquefaction_factor(trial.liquefaction_factor, rate, params.n_l, d_lambda);
+  }
+  flow.direction = direction;
+  flow.valid = true;
+  flow.d_lambda = d_lambda;
+  return true;
+}
+
 bool SanisandTraits::midpoint_correction(const Params& constants, const State& start,
                                          const State& trial, const Sym3& d_strain, State& end,
                                          double p_min, double yield_tolerance, StepFlags& flags,
-                                         Lag* lag, double d_lambda_start) {
+                                         Lag* lag, double d_lambda_start, const RelaxedFlow* flow) {
   const SanisandParams& params = *constants.params;
   // The cutting plane takes n, R, h, D at the trial and the iterates: when the trial leaves
   // the narrow cone sideways (simple shear: |r − α| = sqrt(2/3) m, a few per cent) n at the
@@ -407,7 +555,14 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
   const Sym3 distance = stress_m - p * (alpha_m + Sym3::Identity());
   const double distance_norm = std::sqrt(distance.squaredNorm());
   if (!(distance_norm > 0.0)) return false;
-  const Sym3 n = distance * (1.0 / distance_norm);
+  Sym3 n = distance * (1.0 / distance_norm);
+  const Sym3 s_trial = tensor::deviator(start.stress) + (2.0 * G) * tensor::deviator(d_strain);
+  const double p_trial = tensor::mean(trial.stress);
+  // Relaxed-direction kernel: the flow direction of the rotation integrated over the
+  // sub-increment replaces the midpoint's n (the midpoint state still places p, α, e, z, l and
+  // gives the rates; taking the direction again with the midpoint's G and radius changed
+  // nothing measurable: docs/material.md).
+  if (flow != nullptr && flow->valid) n = flow->direction;
   const Sym3 n2 = n * n;
   const double tr_n3 = n2.cwiseProduct(n).sum();
   const double cos3theta = std::clamp(kSqrt6 * tr_n3, -1.0, 1.0);
@@ -444,8 +599,6 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
   // s = s_0 + 2 G_m Δe. Volumetric: sqrt(p) changes by (K/(2 sqrt p))(Δεv − ΔL D) at fixed e,
   // so the plastic part of Δp is ΔL D times K at the mean of sqrt(p) over the trial and the
   // predicted end (the elastic part, in p_trial, is exact).
-  const Sym3 s_trial = tensor::deviator(start.stress) + (2.0 * G) * tensor::deviator(d_strain);
-  const double p_trial = tensor::mean(trial.stress);
   const double p_end = tensor::mean(end.stress);
   if (!(p_end > 0.0)) return false;
   const double pressure_rate = constants.bulk_to_shear * constants.shear_factor *
@@ -464,19 +617,21 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
     const double p_l = p_trial - d_lambda * pressure_rate;
     const Sym3 alpha_l = trial.alpha + d_lambda * hardening_rate;
     const Sym3 v = s_trial - d_lambda * shear_rate - p_l * alpha_l;
-    const double v_norm = std::sqrt(v.squaredNorm());
-    const double f = v_norm - constants.cone * p_l;
-    if (!std::isfinite(f) || !(p_l > 0.0)) break;
-    if (std::abs(f) <= 0.1 * yield_tolerance * p_l) {
+    // Newton on g = |v|² − (sqrt(2/3) m p)², which has the root of f = |v| − sqrt(2/3) m p
+    // without a square root per iteration (the iteration is latency-bound); near the root
+    // g ≈ 2 sqrt(2/3) m p f, so |f| ≤ 0.1 ε_f p is |g| ≤ 0.2 ε_f sqrt(2/3) m p².
+    const double radius = constants.cone * p_l;
+    const double residual = v.squaredNorm() - radius * radius;
+    if (!std::isfinite(residual) || !(p_l > 0.0)) break;
+    if (std::abs(residual) <= 0.2 * yield_tolerance * radius * p_l) {
       converged = true;
       break;
     }
-    // df/dΔL = v : dv / |v| + sqrt(2/3) m K D; the step f / (df/dΔL) is written
-    // f |v| / (v : dv + sqrt(2/3) m K D |v|): one division per iteration.
+    // dg/dΔL = 2 v : dv + 2 (sqrt(2/3) m)² p K D
     const Sym3 dv = pressure_rate * alpha_l - shear_rate - p_l * hardening_rate;
-    const double df_scaled = v.cwiseProduct(dv).sum() + constants.cone * pressure_rate * v_norm;
-    if (!(df_scaled < 0.0)) break;
-    d_lambda -= f * v_norm / df_scaled;
+    const double dg_half = v.cwiseProduct(dv).sum() + constants.cone * radius * pressure_rate;
+    if (!(dg_half < 0.0)) break;
+    d_lambda -= 0.5 * residual / dg_half;
   }
   // On a large sub-increment the line σ_trial − ΔL (2G R' + K D I) can miss the moving cone
   // (n at the trial far from n at the midpoint): the caller keeps the cutting-plane result.

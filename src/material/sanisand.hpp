@@ -164,6 +164,12 @@ struct SanisandTraits {
   using Params = SanisandConstants;
   using State = SanisandState;
   using Lag = SanisandLag;
+  /// Flow direction of a sub-increment under PlasticKernel::relaxed_midpoint.
+  struct RelaxedFlow {
+    Sym3 direction;
+    bool valid = false;
+    double d_lambda = 0.0;  ///< the predictor's ΔL (0 without one): where Newton starts
+  };
   static double pressure(const State& state) { return tensor::mean(state.stress); }
   static TrialMeasures trial_measures(const Params&, const State&, const Sym3& d_strain,
                                       double p_rule, bool with_rotation);
@@ -185,7 +191,16 @@ struct SanisandTraits {
   static bool midpoint_correction(const Params&, const State& start, const State& trial,
                                   const Sym3& d_strain, State& end, double p_min,
                                   double yield_tolerance, StepFlags& flags, Lag* lag = nullptr,
-                                  double d_lambda_start = 0.0);
+                                  double d_lambda_start = 0.0, const RelaxedFlow* flow = nullptr);
+  /// Predictor of PlasticKernel::relaxed_midpoint: `flow` := the flow direction of the
+  /// sub-increment with n relaxing along the great circle (with the plastic flow's own drive of
+  /// y = s − pα, ΔL [(K D + (2/3) p h) α + 2 G C (n² − I/3)], from the rates of `start`, whose n
+  /// is exact on the cone), and `end` := `trial` returned along it with those rates, ΔL from
+  /// the linearisation at the start (f = yield(trial)). False (`end` unchanged) when the start
+  /// is inside the cone (then `flow` is the relaxation from where the trial meets the cone,
+  /// when there is one) or the rates are ill-posed.
+  static bool relaxed_prediction(const Params&, const State& start, const State& trial, double f,
+                                 State& end, RelaxedFlow& flow);
   /// Predictor of the midpoint kernel from the previous return's rates: `end` := `trial`
   /// returned along `lag` with ΔL = f / denominator (f = yield(trial)), that ΔL in `d_lambda`.
   /// False (and `end` unchanged) when the rates belong to another reversal (α_in, p_in of

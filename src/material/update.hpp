@@ -41,6 +41,17 @@ enum class PlasticKernel : std::uint8_t {
   /// finishes the sub-increment (first order). docs/material.md, "Local error of a
   /// sub-increment, and the midpoint kernel".
   midpoint,
+  /// The midpoint kernel with the loading direction's fast rotation integrated in closed form.
+  /// On the narrow cone a trial that moves y = s − pα across n turns n towards the direction of
+  /// the move within a fraction of the sub-increment (time constant ρ/|Δy| in units of the
+  /// sub-increment, ρ = sqrt(2/3) m p the cone's radius); the midpoint kernel's explicit n then
+  /// needs sub-increments small against that time constant (the rotation bound). Here n follows
+  /// the great circle towards the move, tan(φ/2) = tan(φ_0/2) e^(−μλ), with the plastic flow's
+  /// own drive of y (hardening of α and the Lode term, from the start state's rates) added to
+  /// the move, and the flow direction is ∫ n dL over the sub-increment. The predictor uses the
+  /// same direction with the start state's rates (one evaluation of the rates, as the
+  /// cutting-plane iterate). docs/material.md, "Relaxed-direction midpoint kernel".
+  relaxed_midpoint,
 };
 
 /// Integration controls shared by all models (spec 01, "Integration algorithm").

@@ -484,6 +484,33 @@ TEST(SanisandAccuracy, MidpointKernelLocalErrorIsOneOrderHigherInShear) {
   EXPECT_LT(mid, 0.1 * cp);
 }
 
+// Why the relaxed-direction kernel exists (docs/material.md, "Relaxed-direction midpoint
+// kernel"): on the narrow cone a shear sub-increment whose trial crosses n by a good fraction
+// of a cone radius rotates n within the sub-increment, which the midpoint kernel's explicit n
+// follows only to second order in that rotation. The relaxed kernel integrates the rotation in
+// closed form: one sub-increment of 1e-5 is tens of times more accurate than the midpoint's,
+// and it stays second order (halving divides its error by ≈ 6).
+TEST(SanisandAccuracy, RelaxedKernelLocalErrorInShear) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
+  const SanisandState state = sheared_state(params);
+  const double h = 1e-5;  // one increment of the DSS workload, as one sub-increment
+  const double relaxed = shear_step_error(params, state, h, PlasticKernel::relaxed_midpoint);
+  const double relaxed_half =
+      shear_step_error(params, state, 0.5 * h, PlasticKernel::relaxed_midpoint);
+  const double relaxed_quarter =
+      shear_step_error(params, state, 0.25 * h, PlasticKernel::relaxed_midpoint);
+  const double mid = shear_step_error(params, state, h, PlasticKernel::midpoint);
+  const double mid_half = shear_step_error(params, state, 0.5 * h, PlasticKernel::midpoint);
+  std::printf(
+      "shear sub-increment 1e-5 local error / p: relaxed %.2e (h), %.2e (h/2), %.2e (h/4); "
+      "midpoint %.2e, %.2e\n",
+      relaxed, relaxed_half, relaxed_quarter, mid, mid_half);
+  EXPECT_LT(relaxed, 0.25 * mid);
+  EXPECT_LT(relaxed_half, 0.25 * mid_half);
+  EXPECT_GT(relaxed / relaxed_half, 5.0);
+  EXPECT_GT(relaxed_half / relaxed_quarter, 5.0);
+}
+
 namespace {
 /// Stress error of an increment of two equal shear sub-increments `d_gamma` (the second one is
 /// where the lagged predictor acts) against 8192 cutting-plane steps.
@@ -552,6 +579,42 @@ std::vector<double> dss_path(const IntegrationOptions& options) {
   return path;
 }
 
+/// The strain increments of the closed-loop DSS of dss_path under `options` (first 6000).
+std::vector<Sym3> dss_increments(const IntegrationOptions& options) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
+  SanisandState state =
+      sanisand_initial_state(params, tensor::from_components(51e3, 51e3, 102e3, 0, 0, 0), 0.5836);
+  std::vector<Sym3> increments;
+  double direction = 1.0;
+  for (int i = 0; i < 6000; ++i) {
+    increments.push_back(tensor::from_components(0, 0, 0, 0, 0, 0.5 * direction * 1e-5));
+    state = update(params, state, increments.back(), options).state;
+    if (direction * state.stress(0, 2) >= 0.174 * 102e3) direction = -direction;
+  }
+  return increments;
+}
+
+/// p and τ every 50 increments of `increments` replayed open-loop under `options`: the same
+/// strain history for every option set, so no reversal can fall on another increment (the
+/// closed-loop path's reversals include near-ties of ≈ 1 Pa, docs/material.md).
+std::vector<double> dss_replay(const std::vector<Sym3>& increments,
+                               const IntegrationOptions& options) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
+  SanisandState state =
+      sanisand_initial_state(params, tensor::from_components(51e3, 51e3, 102e3, 0, 0, 0), 0.5836);
+  std::vector<double> path;
+  for (std::size_t i = 0; i < increments.size(); ++i) {
+    const auto result = update(params, state, increments[i], options);
+    EXPECT_EQ(result.info.status, Status::ok);
+    state = result.state;
+    if (i % 50 == 0) {
+      path.push_back(tensor::mean(state.stress));
+      path.push_back(state.stress(0, 2));
+    }
+  }
+  return path;
+}
+
 double largest_difference(const std::vector<double>& a, const std::vector<double>& b) {
   double worst = 0.0;
   for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i)
@@ -582,6 +645,36 @@ TEST(SanisandAccuracy, MidpointKernelConvergesToTheSameDssPath) {
   EXPECT_LT(same_limit, 0.2 * default_error);
   EXPECT_LT(midpoint_error, default_error);
   EXPECT_LT(chosen_error, default_error);
+}
+
+// Same limit for the relaxed-direction kernel: at ε_s = 1e-4 (no rotation bound) it gives the
+// cutting plane's closed-loop DSS path to well within the cutting plane at 1e-3's own error.
+// At its chosen rule (ε_s 2e-2, θ 0.3, floor 0.01 p_at: ≈ 2 sub-increments per increment) it
+// is closer to the accurate path than the cutting plane at 1e-3 (≈ 30) on the same strain
+// history (open loop: the closed loop's reversal near-ties would make that a coin toss).
+TEST(SanisandAccuracy, RelaxedKernelConvergesToTheSameDssPath) {
+  const IntegrationOptions accurate = cutting_plane(1e-4);
+  const std::vector<double> limit = dss_path(accurate);
+  IntegrationOptions relaxed_fine = kMidpoint3e3;
+  relaxed_fine.substep_tolerance = 1e-4;
+  relaxed_fine.kernel = PlasticKernel::relaxed_midpoint;
+  const IntegrationOptions relaxed{.substep_tolerance = 2e-2,
+                                   .substep_floor_ratio = 0.01,
+                                   .rotation_tolerance = 0.3,
+                                   .kernel = PlasticKernel::relaxed_midpoint};
+  const double same_limit = largest_difference(dss_path(relaxed_fine), limit) / 102e3;
+  const std::vector<Sym3> history = dss_increments(accurate);
+  const std::vector<double> accurate_replay = dss_replay(history, accurate);
+  const double relaxed_error =
+      largest_difference(dss_replay(history, relaxed), accurate_replay) / 102e3;
+  const double former_error =
+      largest_difference(dss_replay(history, kCuttingPlane), accurate_replay) / 102e3;
+  std::printf(
+      "DSS path vs cutting plane eps_s 1e-4 (/p0): relaxed eps_s 1e-4 %.2e; open loop: relaxed "
+      "eps_s 2e-2 theta 0.3 %.2e, cutting plane 1e-3 %.2e\n",
+      same_limit, relaxed_error, former_error);
+  EXPECT_LT(same_limit, 0.2 * former_error);
+  EXPECT_LT(relaxed_error, former_error);
 }
 
 // Same limit with the lagged predictor: at ε_s 1e-4 it gives the cutting plane's closed-loop

@@ -89,6 +89,23 @@ TEST(SanisandProperties, MidpointKernelRandomStatesAndIncrements) {
   EXPECT_EQ(small.failed, 0) << "ok " << small.ok << " unreliable " << small.unreliable;
 }
 
+// The relaxed-direction midpoint kernel under the same contract, with coarse sub-increments
+// (rotations of n of several cone radii per sub-increment, where its closed-form direction is
+// furthest from the cone's actual path) and at the rule it is chosen with.
+TEST(SanisandProperties, RelaxedKernelRandomStatesAndIncrements) {
+  const SanisandParams params = sanisand_from_table("ottawa-f65");
+  const RobustnessTally coarse = check_robustness(params, 5000, 1e-2, 20261215,
+                                                  {.substep_tolerance = 0.1,
+                                                   .rotation_tolerance = kNoRotationBound,
+                                                   .kernel = PlasticKernel::relaxed_midpoint});
+  EXPECT_LE(coarse.failed, 5) << "ok " << coarse.ok << " unreliable " << coarse.unreliable;
+  const RobustnessTally small = check_robustness(sanisand_from_table("toyoura-dm04"), 5000, 1e-4, 9,
+                                                 {.substep_tolerance = 2e-2,
+                                                  .rotation_tolerance = 0.3,
+                                                  .kernel = PlasticKernel::relaxed_midpoint});
+  EXPECT_EQ(small.failed, 0) << "ok " << small.ok << " unreliable " << small.unreliable;
+}
+
 // The lagged predictor under the same contract, at the default's rule and with coarse
 // sub-increments (where the lagged rates are furthest from the midpoint's and its pass falls
 // back to the cutting-plane predictor most often).
