@@ -98,8 +98,7 @@ Initial read_initial(io::TableReader table, const material::MaterialModel& model
   if (p0 && !sigma_v && !sigma_h) {
     initial.stress = *p0 * kKpa * Sym3::Identity();
   } else if (!p0 && sigma_v && sigma_h) {
-    initial.stress =
-        tensor::from_components(*sigma_h * kKpa, *sigma_h * kKpa, *sigma_v * kKpa, 0, 0, 0);
+    initial.stress = tensor::from_components(*sigma_h * kKpa, *sigma_h * kKpa, *sigma_v * kKpa, 0, 0, 0);
   } else {
     throw keyed(table, p0 ? "p0_kpa" : "sigma_v0_kpa",
                 "give the initial stress either as p0_kpa (isotropic) or as sigma_v0_kpa together "
@@ -137,10 +136,9 @@ int one_of(io::TableReader& table, const std::vector<std::vector<std::string>>& 
       all += (all.empty() ? "" : ", ") + key;
       if (!table.has(key)) continue;
       if (found >= 0 && found != static_cast<int>(g)) {
-        throw keyed(table, key,
-                    fmt::format("{}: '{}' conflicts with another ending or reversal "
-                                "rule given in the same stage",
-                                what, key),
+        throw keyed(table, key, fmt::format("{}: '{}' conflicts with another ending or reversal "
+                                            "rule given in the same stage",
+                                            what, key),
                     "one of: " + all);
       }
       found = static_cast<int>(g);
@@ -193,8 +191,7 @@ std::vector<Condition> read_general_conditions(io::TableReader& table, Drainage 
   const std::size_t constraints = (undrained ? 1u : 0u) + (equal_lateral ? 1u : 0u);
   if (free.size() != constraints) {
     std::string names;
-    for (int i : free)
-      names += std::string(names.empty() ? "" : ", ") + kComponents[static_cast<std::size_t>(i)];
+    for (int i : free) names += std::string(names.empty() ? "" : ", ") + kComponents[static_cast<std::size_t>(i)];
     throw keyed(table, "strain",
                 fmt::format("{} component(s) left free ({}) but {} constraint(s) "
                             "(drainage = \"undrained\", equal_lateral = true) to determine them",
@@ -213,8 +210,8 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
                  const Initial& initial) {
   Stage stage;
   stage.key = fmt::format("stage.{}", index);
-  const std::string type =
-      table.choice("type", {"triaxial", "simple_shear", "torsional", "reconsolidation", "general"});
+  const std::string type = table.choice(
+      "type", {"triaxial", "simple_shear", "torsional", "reconsolidation", "general"});
   const std::map<std::string, StageType> types{{"triaxial", StageType::triaxial},
                                                {"simple_shear", StageType::simple_shear},
                                                {"torsional", StageType::torsional},
@@ -224,15 +221,13 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
   const std::string default_drainage =
       stage.type == StageType::simple_shear || stage.type == StageType::torsional ? "undrained"
                                                                                   : "drained";
-  stage.drainage =
-      table.choice("drainage", {"drained", "undrained"}, default_drainage) == "undrained"
-          ? Drainage::undrained
-          : Drainage::drained;
-  stage.metrics.ru_threshold = table.real("ru_threshold", io::Range::half_open(0.0, 1.0), 0.98);
+  stage.drainage = table.choice("drainage", {"drained", "undrained"}, default_drainage) == "undrained"
+                       ? Drainage::undrained
+                       : Drainage::drained;
+  stage.metrics.ru_threshold = table.real("ru_threshold", io::Range::half_open(0.0, 1.0) , 0.98);
   stage.metrics.p_ratio_threshold =
       table.real("liquefaction_p_ratio", io::Range::half_open(0.0, 1.0), 0.01);
-  stage.metrics.p_th =
-      table.real("p_th_kpa", io::Range::positive(), default_p_th(model) / kKpa) * kKpa;
+  stage.metrics.p_th = table.real("p_th_kpa", io::Range::positive(), default_p_th(model) / kKpa) * kKpa;
 
   if (stage.type == StageType::reconsolidation) {
     if (stage.drainage == Drainage::undrained) {
@@ -259,9 +254,8 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
   const bool triaxial = stage.type == StageType::triaxial;
   stage.strain_increment = table.real("strain_increment", io::Range::positive(), 1e-5);
   const std::string direction =
-      table.choice("direction",
-                   triaxial ? std::vector<std::string>{"compression", "extension"}
-                            : std::vector<std::string>{"positive", "negative"},
+      table.choice("direction", triaxial ? std::vector<std::string>{"compression", "extension"}
+                                         : std::vector<std::string>{"positive", "negative"},
                    triaxial ? "compression" : "positive");
   stage.negative_first = direction == "extension" || direction == "negative";
   stage.max_cycles = static_cast<int>(table.integer("max_cycles", 1, 1'000'000, 40));
@@ -277,8 +271,7 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
                             what);
     if (rule == 0) {
       stage.target_strain = table.optional_real("target_axial_strain", io::Range::positive());
-      if (auto q = table.optional_real("target_q_kpa", io::Range::any()))
-        stage.target_q = *q * kKpa;
+      if (auto q = table.optional_real("target_q_kpa", io::Range::any())) stage.target_q = *q * kKpa;
     } else if (rule == 1) {
       const auto amplitude = table.optional_real("q_amplitude_kpa", io::Range::positive());
       const auto compression = table.optional_real("q_compression_kpa", io::Range::positive());
@@ -297,10 +290,10 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
       stage.strain_amplitude = table.real("axial_strain_amplitude", io::Range::positive());
     }
   } else {
-    const int rule = one_of(
-        table,
-        {{"target_shear_strain"}, {"csr"}, {"tau_amplitude_kpa"}, {"shear_strain_amplitude"}},
-        what);
+    const int rule = one_of(table,
+                            {{"target_shear_strain"}, {"csr"}, {"tau_amplitude_kpa"},
+                             {"shear_strain_amplitude"}},
+                            what);
     if (rule == 0) stage.target_strain = table.real("target_shear_strain", io::Range::positive());
     if (rule == 1) stage.csr = table.real("csr", io::Range::positive());
     if (rule == 2) {
@@ -308,8 +301,7 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
       stage.reverse_high = tau;
       stage.reverse_low = -tau;
     }
-    if (rule == 3)
-      stage.strain_amplitude = table.real("shear_strain_amplitude", io::Range::positive());
+    if (rule == 3) stage.strain_amplitude = table.real("shear_strain_amplitude", io::Range::positive());
   }
   if (auto stop = table.optional_table("stop")) {
     stage.stop.gamma_sa = stop->optional_real("gamma_sa", io::Range::positive());
@@ -332,8 +324,7 @@ material::MaterialModel read_material(io::TableReader table, std::vector<std::st
 }
 
 LabCase read_lab_case(io::TableReader& root) {
-  LabCase lab_case{
-      {material::LinearElasticParams{1, 1}, Sym3::Zero(), 0.7, {}, {}, {}}, {}, {}, {}};
+  LabCase lab_case{{material::LinearElasticParams{1, 1}, Sym3::Zero(), 0.7, {}, {}, {}}, {}, {}, {}};
   (void)root.string("title", "");
   if (auto sweep = root.optional_table("sweep")) sweep->accept_all();
   LabTest& test = lab_case.test;
@@ -344,16 +335,11 @@ LabCase read_lab_case(io::TableReader& root) {
 
   if (auto integration = root.optional_table("integration")) {
     auto& o = test.integration;
-    o.substep_tolerance =
-        integration->real("substep_tolerance", io::Range::positive(), o.substep_tolerance);
-    o.yield_tolerance =
-        integration->real("yield_tolerance", io::Range::positive(), o.yield_tolerance);
-    o.low_stress_ratio =
-        integration->real("low_stress_ratio", io::Range::positive(), o.low_stress_ratio);
-    o.max_substeps =
-        static_cast<int>(integration->integer("max_substeps", 1, 1 << 30, o.max_substeps));
-    o.max_iterations =
-        static_cast<int>(integration->integer("max_iterations", 1, 100000, o.max_iterations));
+    o.substep_tolerance = integration->real("substep_tolerance", io::Range::positive(), o.substep_tolerance);
+    o.yield_tolerance = integration->real("yield_tolerance", io::Range::positive(), o.yield_tolerance);
+    o.low_stress_ratio = integration->real("low_stress_ratio", io::Range::positive(), o.low_stress_ratio);
+    o.max_substeps = static_cast<int>(integration->integer("max_substeps", 1, 1 << 30, o.max_substeps));
+    o.max_iterations = static_cast<int>(integration->integer("max_iterations", 1, 100000, o.max_iterations));
     o.substep_floor_ratio =
         integration->real("substep_floor_ratio", io::Range::non_negative(), o.substep_floor_ratio);
     o.rotation_tolerance =
@@ -362,17 +348,13 @@ LabCase read_lab_case(io::TableReader& root) {
                                         "pressure_rule") == "error_controlled"
                         ? material::SubsteppingRule::error_controlled
                         : material::SubsteppingRule::pressure_rule;
-    o.error_tolerance =
-        integration->real("error_tolerance", io::Range::positive(), o.error_tolerance);
+    o.error_tolerance = integration->real("error_tolerance", io::Range::positive(), o.error_tolerance);
     // The default follows IntegrationOptions, so a case without the key gets the library's.
     const auto kernel_name = [](material::PlasticKernel kernel) {
       switch (kernel) {
-        case material::PlasticKernel::cutting_plane:
-          return "cutting_plane";
-        case material::PlasticKernel::midpoint:
-          return "midpoint";
-        case material::PlasticKernel::relaxed_midpoint:
-          return "relaxed_midpoint";
+        case material::PlasticKernel::cutting_plane: return "cutting_plane";
+        case material::PlasticKernel::midpoint: return "midpoint";
+        case material::PlasticKernel::relaxed_midpoint: return "relaxed_midpoint";
       }
       return "midpoint";
     };
@@ -385,12 +367,9 @@ LabCase read_lab_case(io::TableReader& root) {
   }
   if (auto solver = root.optional_table("solver")) {
     auto& s = test.solver;
-    s.relative_tolerance =
-        solver->real("relative_tolerance", io::Range::positive(), s.relative_tolerance);
-    s.absolute_tolerance =
-        solver->real("absolute_tolerance_pa", io::Range::positive(), s.absolute_tolerance);
-    s.max_iterations =
-        static_cast<int>(solver->integer("max_iterations", 2, 10000, s.max_iterations));
+    s.relative_tolerance = solver->real("relative_tolerance", io::Range::positive(), s.relative_tolerance);
+    s.absolute_tolerance = solver->real("absolute_tolerance_pa", io::Range::positive(), s.absolute_tolerance);
+    s.max_iterations = static_cast<int>(solver->integer("max_iterations", 2, 10000, s.max_iterations));
     s.loose_tolerance = solver->real("loose_tolerance", io::Range::positive(), s.loose_tolerance);
     solver->finish();
   }
