@@ -146,17 +146,17 @@ const IntegrationOptions kRotation3e2{.substep_tolerance = 5e-2,
                                       .substep_floor_ratio = 0.01,
                                       .rotation_tolerance = 0.03,
                                       .kernel = PlasticKernel::midpoint};
-// The relaxed-direction midpoint kernel (docs/material.md, "Relaxed-direction midpoint kernel")
-// at the rule it was chosen with: ε_s 2e-2, θ 0.3, floor 0.01 p_at.
-const IntegrationOptions kRelaxed{.substep_tolerance = 2e-2,
-                                  .yield_tolerance = 1e-9,
-                                  .substep_floor_ratio = 0.01,
-                                  .rotation_tolerance = 0.3,
-                                  .kernel = PlasticKernel::relaxed_midpoint};
-// The default with IntegrationOptions::lagged_predictor (docs/material.md, "Lagged-rate
+// The default before the relaxed-direction kernel (midpoint, ε_s 1e-2, θ 0.04, floor 0.01 p_at),
+// named; the lagged predictor acts on that kernel, so its row is this one with the option.
+const IntegrationOptions kMidpointRotation{.substep_tolerance = 1e-2,
+                                           .yield_tolerance = 1e-9,
+                                           .substep_floor_ratio = 0.01,
+                                           .rotation_tolerance = 0.04,
+                                           .kernel = PlasticKernel::midpoint};
+// The previous default with IntegrationOptions::lagged_predictor (docs/material.md, "Lagged-rate
 // predictor").
 const IntegrationOptions kLaggedPredictor = [] {
-  IntegrationOptions options;
+  IntegrationOptions options = kMidpointRotation;
   options.lagged_predictor = true;
   return options;
 }();
@@ -179,15 +179,15 @@ const RowSet kRowSets[] = {
       "CyclicTriaxial_ToyouraDM04", "CyclicTriaxial_ToyouraSf", "CyclicDSS_OttawaReference"}},
     {"_Midpoint", kMidpoint, {}},
     {"_Midpoint7e3", kMidpointLoose, {}},
-    // The library's default IntegrationOptions{} (midpoint kernel, ε_s 1e-2, θ 0.04, floor
-    // 0.01 p_at; docs/material.md "Sub-increments where they buy accuracy"): what a lab or
-    // continuum run that sets no [integration] key gets.
+    // The library's default IntegrationOptions{} (relaxed-direction midpoint kernel, ε_s 2e-2,
+    // θ 0.3, floor 0.01 p_at; docs/material.md "Relaxed-direction midpoint kernel"): what a lab
+    // or continuum run that sets no [integration] key gets.
     {"_Default", IntegrationOptions{}, {}},
     {"_Midpoint3e3Floor001", kMidpoint3e3Floor001, {}},
     {"_Rotation4e2", kRotation4e2, {}},
     {"_Rotation3e2", kRotation3e2, {}},
     {"_LaggedPredictor", kLaggedPredictor, {}},
-    {"_Relaxed", kRelaxed, {}},
+    {"_MidpointRotation", kMidpointRotation, {}},
 };
 
 [[maybe_unused]] const bool kRegistered = [] {

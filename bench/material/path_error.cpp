@@ -138,6 +138,12 @@ IntegrationOptions midpoint(double substep_tolerance, double rotation_tolerance)
   return options;
 }
 
+IntegrationOptions relaxed(double substep_tolerance, double rotation_tolerance) {
+  IntegrationOptions options = midpoint(substep_tolerance, rotation_tolerance);
+  options.kernel = PlasticKernel::relaxed_midpoint;
+  return options;
+}
+
 IntegrationOptions lagged(IntegrationOptions options) {
   options.lagged_predictor = true;
   return options;
@@ -181,8 +187,13 @@ int main(int argc, char** argv) {
   // default's row is IntegrationOptions{} itself, and its label says what that was when written.
   const std::vector<Row> all_rows = {
       {"spec rule: cutting plane ε_s 1e-3, floor 0.03 (former default)", kCuttingPlane},
-      {"default: midpoint ε_s 1e-2, θ 0.04, floor 0.01", IntegrationOptions{}},
-      {"default + lagged predictor", lagged(IntegrationOptions{})},
+      {"default: relaxed midpoint ε_s 2e-2, θ 0.3, floor 0.01", IntegrationOptions{}},
+      {"relaxed midpoint ε_s 1e-2, θ 0.3", relaxed(1e-2, 0.3)},
+      {"relaxed midpoint ε_s 2e-2, θ 0.2", relaxed(2e-2, 0.2)},
+      {"relaxed midpoint ε_s 5e-2, θ 0.3", relaxed(5e-2, 0.3)},
+      {"relaxed midpoint ε_s 1e-2, θ 0.04", relaxed(1e-2, 0.04)},
+      {"midpoint ε_s 1e-2, θ 0.04 (previous default)", midpoint(1e-2, 0.04)},
+      {"previous default + lagged predictor", lagged(midpoint(1e-2, 0.04))},
       {"midpoint ε_s 1e-2, θ 0.05", midpoint(1e-2, 0.05)},
       {"midpoint ε_s 1e-2, θ 0.06", midpoint(1e-2, 0.06)},
       {"midpoint ε_s 1e-2, θ 0.08", midpoint(1e-2, 0.08)},
@@ -191,7 +202,8 @@ int main(int argc, char** argv) {
       {"midpoint ε_s 1e-2, θ 0.3", midpoint(1e-2, 0.3)},
       {"midpoint ε_s 5e-2, θ 0.06", midpoint(5e-2, 0.06)},
       {"midpoint ε_s 5e-2, θ 0.1", midpoint(5e-2, 0.1)},
-      {"midpoint ε_s 3e-3, no rotation bound (previous default)", midpoint(3e-3, kNoRotationBound)},
+      {"midpoint ε_s 3e-3, no rotation bound (default before the rotation bound)",
+       midpoint(3e-3, kNoRotationBound)},
       // Not an option set to rank: how far the reference itself is from a converged path. The
       // cutting plane is first order, so at ε_s 1e-4 it is still ≈ 1e-5 p0 off on the cyclic
       // triaxial, as far as the best rows are from it; the midpoint kernel at ε_s 1e-4 agrees

@@ -196,9 +196,10 @@ double phase_tolerant_difference(const Run& a, const Run& reference, double scal
   return worst;
 }
 
-// Rows name every option they depend on: the library's default (midpoint kernel, ε_s 1e-2,
-// θ 0.04, floor 0.01 p_at) is itself one of the rows, and the study's reference is the cutting
-// plane. The pressure rule alone (no rotation bound, which came later) is the base of every row.
+// Rows name every option they depend on: the library's default (relaxed-direction midpoint
+// kernel, ε_s 2e-2, θ 0.3, floor 0.01 p_at) is one of the rows, and the study's reference is the
+// cutting plane. The pressure rule alone (no rotation bound, which came later) is the base of every
+// row.
 IntegrationOptions pressure_rule(PlasticKernel kernel, double substep_tolerance,
                                  double floor_ratio) {
   IntegrationOptions options;
@@ -384,7 +385,7 @@ int main(int argc, char** argv) {
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.1", with_rotation(midpoint(5e-2, 0.01), 0.1)},
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.05", with_rotation(midpoint(5e-2, 0.01), 0.05)},
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.04", with_rotation(midpoint(5e-2, 0.01), 0.04)},
-      {"midpoint ε_s 1e-2, floor 0.01, θ 0.04 (default)",
+      {"midpoint ε_s 1e-2, floor 0.01, θ 0.04 (previous default)",
        with_rotation(midpoint(1e-2, 0.01), 0.04)},
       {"midpoint ε_s 2e-2, floor 0.01, θ 0.04", with_rotation(midpoint(2e-2, 0.01), 0.04)},
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.03", with_rotation(midpoint(5e-2, 0.01), 0.03)},
@@ -408,7 +409,7 @@ int main(int argc, char** argv) {
       {"relaxed ε_s 1e-2, θ 0.2", relaxed(1e-2, 0.2)},
       {"relaxed ε_s 1e-2, θ 0.3", relaxed(1e-2, 0.3)},
       {"relaxed ε_s 2e-2, θ 0.2", relaxed(2e-2, 0.2)},
-      {"relaxed ε_s 2e-2, θ 0.3", relaxed(2e-2, 0.3)},
+      {"relaxed ε_s 2e-2, θ 0.3 (default)", relaxed(2e-2, 0.3)},
       {"relaxed ε_s 3e-2, θ 0.3", relaxed(3e-2, 0.3)},
       {"relaxed ε_s 5e-2, θ 0.3", relaxed(5e-2, 0.3)},
   };

@@ -56,14 +56,13 @@ enum class PlasticKernel : std::uint8_t {
 
 /// Integration controls shared by all models (spec 01, "Integration algorithm").
 struct IntegrationOptions {
-  /// ε_s: |Δσ_trial| ≤ ε_s max(p, p_floor) per sub-increment (inf disables). With the midpoint
-  /// kernel (elastic moduli and flow quantities at the midpoint) the size of the trial along n
-  /// costs little accuracy: the cyclic triaxials stay within the accuracy bar down to one
-  /// sub-increment per 1e-5 increment (1e-2: ≈ 2). At 2e-2 the lab's stress control missed its
-  /// 1e-6 p tolerance on the overshooting example (5e-5 increments: k jumps between 1 and 2); the
-  /// simple-shear error is the rotation of n, bounded by rotation_tolerance (docs/material.md,
-  /// "Sub-increments where they buy accuracy").
-  double substep_tolerance = 1e-2;
+  /// ε_s: |Δσ_trial| ≤ ε_s max(p, p_floor) per sub-increment (inf disables). With the
+  /// relaxed-direction midpoint kernel (elastic moduli and rates at the midpoint, the rotation of
+  /// n in closed form) the size of the trial costs little accuracy: the cyclic triaxials stay
+  /// within the accuracy bar at one sub-increment per 1e-5 increment, and 2e-2 keeps the Sf DSS's
+  /// liquefied whole run (1.7e-3 p0) far inside its bar where 3e-2 reaches it (3.9e-2;
+  /// docs/material.md, "Relaxed-direction midpoint kernel").
+  double substep_tolerance = 2e-2;
   double yield_tolerance = 1e-9;   ///< ε_f: |f|/p accepted by the cutting-plane return
   double low_stress_ratio = 1e-4;  ///< ε_m: p_min = ε_m p_at
   int max_substeps = 65536;        ///< cap on pressure-dependent sub-stepping
@@ -75,11 +74,11 @@ struct IntegrationOptions {
   double substep_floor_ratio = 0.01;
   /// θ: second bound of the pressure rule in the cone's own scale, |Δ(s − pα)_⊥n|/k ≤ θ r_cone
   /// with r_cone = sqrt(2/3) m max(p, p_floor): the part of the deviatoric trial increment
-  /// across the loading direction n, which rotates n at the trial and sets the midpoint
-  /// kernel's error in simple shear (inf disables; the midpoint kernel at ε_s 3e-3 without it
-  /// was the default before). 0.04 keeps the reference cyclic DSS's reversals those of the
-  /// accurate reference (0.05 moves one by an increment).
-  double rotation_tolerance = 0.04;
+  /// across the loading direction n, which rotates n within the sub-increment (inf disables).
+  /// 0.3 with the relaxed-direction kernel, which integrates that rotation (open-loop path
+  /// error on the cyclic DSS 1.0e-4 p0 against the spec rule's 1.9e-4; at 0.35 it is 5e-4).
+  /// The midpoint kernel, whose n is explicit, needs 0.04 (docs/material.md).
+  double rotation_tolerance = 0.3;
   int max_iterations = 50;  ///< cutting-plane iterations before halving
   TangentKind tangent = TangentKind::none;
   SubsteppingRule substepping = SubsteppingRule::pressure_rule;
@@ -88,7 +87,7 @@ struct IntegrationOptions {
   /// go below 1/max_substeps of the increment: there the error is accepted and the status is
   /// `unreliable` (substep_cap_hit).
   double error_tolerance = 1e-7;
-  PlasticKernel kernel = PlasticKernel::midpoint;
+  PlasticKernel kernel = PlasticKernel::relaxed_midpoint;
   /// Midpoint kernel only, pressure rule only: within one update call, a plastic sub-increment
   /// that follows a plastic one (no load reversal, cut-off or fallback in between) places its
   /// midpoint with the rates of the previous sub-increment's midpoint return (the trial

@@ -44,7 +44,7 @@ TEST(SanisandNoAllocation, UpdatesDoNotAllocate) {
     for (int i = 0; i < 50; ++i) step = drained_step(model, step, 1e-4, 100e3);
     const IntegrationOptions midpoint{.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint};
     for (int i = 0; i < 50; ++i) step = drained_step(model, step, 1e-4, 100e3, midpoint);
-    IntegrationOptions lagged;
+    IntegrationOptions lagged = midpoint;  // the option acts on the midpoint kernel
     lagged.lagged_predictor = true;
     for (int i = 0; i < 50; ++i) step = drained_step(model, step, 1e-4, 100e3, lagged);
     for (int i = 0; i < 100; ++i) step = undrained_step(model, step, i < 50 ? 1e-4 : -1e-4, lagged);

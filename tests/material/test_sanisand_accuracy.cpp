@@ -39,10 +39,17 @@ constexpr IntegrationOptions kMidpoint3e3{.substep_tolerance = 3e-3,
                                           .kernel = PlasticKernel::midpoint};
 
 /// The current default, spelled out: the guards below check these values, not `{}`.
-constexpr IntegrationOptions kDefault{.substep_tolerance = 1e-2,
+constexpr IntegrationOptions kDefault{.substep_tolerance = 2e-2,
                                       .substep_floor_ratio = 0.01,
-                                      .rotation_tolerance = 0.04,
-                                      .kernel = PlasticKernel::midpoint};
+                                      .rotation_tolerance = 0.3,
+                                      .kernel = PlasticKernel::relaxed_midpoint};
+
+/// The default before the relaxed-direction kernel (midpoint, ε_s 1e-2, θ 0.04, floor 0.01
+/// p_at), named: the lagged predictor's guards use it (the option acts on the midpoint kernel).
+constexpr IntegrationOptions kMidpointRotation{.substep_tolerance = 1e-2,
+                                               .substep_floor_ratio = 0.01,
+                                               .rotation_tolerance = 0.04,
+                                               .kernel = PlasticKernel::midpoint};
 
 /// Stress after one axisymmetric increment (Δε_a axial, Δε_r radial) from `start`.
 Sym3 one_increment(const SanisandParams& params, const SanisandState& start, double d_axial,
@@ -367,7 +374,7 @@ TEST(SanisandAccuracy, DefaultMatchesAccurateReferenceOnCyclicTriaxial) {
 }
 
 // The library's default is the combination the guards in this file check.
-TEST(SanisandAccuracy, DefaultIsTheMidpointKernelWithRotationBound) {
+TEST(SanisandAccuracy, DefaultIsTheRelaxedMidpointKernel) {
   const IntegrationOptions defaults{};
   EXPECT_EQ(defaults.kernel, kDefault.kernel);
   EXPECT_EQ(defaults.substep_tolerance, kDefault.substep_tolerance);
@@ -408,18 +415,19 @@ TEST(SanisandAccuracy, IsoErrorMapMidpointKernel) {
   EXPECT_LE(loose.worst_small, rule.worst_small);
 }
 
-// The iso-error bar under the lagged predictor at the default's rule (the grid's increments
-// take up to ≈ 100 sub-increments, all but the first of a plastic run on lagged rates).
+// The iso-error bar under the lagged predictor at the midpoint kernel's rule (ε_s 1e-2, θ 0.04)
+// (the grid's increments take up to ≈ 100 sub-increments, all but the first of a plastic run on
+// lagged rates).
 TEST(SanisandAccuracy, IsoErrorMapLaggedPredictor) {
   const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
   const SanisandState start = sanisand_initial_state(params, isotropic(100e3), 0.555);
-  IntegrationOptions lagged = kDefault;
+  IntegrationOptions lagged = kMidpointRotation;
   lagged.lagged_predictor = true;
   const GridErrors with_lag = grid_errors(params, start, lagged);
-  const GridErrors chosen = grid_errors(params, start, kDefault);
+  const GridErrors chosen = grid_errors(params, start, kMidpointRotation);
   std::printf(
       "iso-error worst delta |de|<=1e-4 / =1e-3 (sub-steps over the grid): lagged predictor "
-      "%.2e / %.2e (%ld), the default %.2e / %.2e (%ld)\n",
+      "%.2e / %.2e (%ld), without it %.2e / %.2e (%ld)\n",
       with_lag.worst_small, with_lag.worst_large, with_lag.substeps, chosen.worst_small,
       chosen.worst_large, chosen.substeps);
   EXPECT_LT(with_lag.worst_small, 0.01);
@@ -625,14 +633,14 @@ double largest_difference(const std::vector<double>& a, const std::vector<double
 
 // Same limit (an integrator, not a different model): with ε_s = 1e-4 both kernels give the same
 // closed-loop cyclic DSS path to well within the cutting plane at 1e-3's own error, and the
-// midpoint kernel at ε_s = 3e-3 and the default (ε_s 1e-2, θ 0.04) are closer to it than that.
+// midpoint kernel at ε_s = 3e-3 and at ε_s 1e-2, θ 0.04 are closer to it than that.
 TEST(SanisandAccuracy, MidpointKernelConvergesToTheSameDssPath) {
   const std::vector<double> limit = dss_path(cutting_plane(1e-4));
   IntegrationOptions midpoint_1e4 = kMidpoint3e3;
   midpoint_1e4.substep_tolerance = 1e-4;
   const std::vector<double> midpoint_fine = dss_path(midpoint_1e4);
   const std::vector<double> midpoint = dss_path(kMidpoint3e3);
-  const std::vector<double> chosen = dss_path(kDefault);
+  const std::vector<double> chosen = dss_path(kMidpointRotation);
   const std::vector<double> default_rule = dss_path(kCuttingPlane);
   const double same_limit = largest_difference(midpoint_fine, limit) / 102e3;
   const double midpoint_error = largest_difference(midpoint, limit) / 102e3;
@@ -640,7 +648,7 @@ TEST(SanisandAccuracy, MidpointKernelConvergesToTheSameDssPath) {
   const double chosen_error = largest_difference(chosen, limit) / 102e3;
   std::printf(
       "DSS path vs cutting plane eps_s 1e-4 (/p0): midpoint eps_s 1e-4 %.2e, midpoint 3e-3 "
-      "%.2e, the default %.2e, cutting plane 1e-3 %.2e\n",
+      "%.2e, midpoint 1e-2 theta 0.04 %.2e, cutting plane 1e-3 %.2e\n",
       same_limit, midpoint_error, chosen_error, default_error);
   EXPECT_LT(same_limit, 0.2 * default_error);
   EXPECT_LT(midpoint_error, default_error);
@@ -649,19 +657,16 @@ TEST(SanisandAccuracy, MidpointKernelConvergesToTheSameDssPath) {
 
 // Same limit for the relaxed-direction kernel: at ε_s = 1e-4 (no rotation bound) it gives the
 // cutting plane's closed-loop DSS path to well within the cutting plane at 1e-3's own error.
-// At its chosen rule (ε_s 2e-2, θ 0.3, floor 0.01 p_at: ≈ 2 sub-increments per increment) it
-// is closer to the accurate path than the cutting plane at 1e-3 (≈ 30) on the same strain
-// history (open loop: the closed loop's reversal near-ties would make that a coin toss).
+// At its chosen rule, the default (ε_s 2e-2, θ 0.3, floor 0.01 p_at: ≈ 2 sub-increments per
+// increment), it is closer to the accurate path than the cutting plane at 1e-3 (≈ 30) on the same
+// strain history (open loop: the closed loop's reversal near-ties would make that a coin toss).
 TEST(SanisandAccuracy, RelaxedKernelConvergesToTheSameDssPath) {
   const IntegrationOptions accurate = cutting_plane(1e-4);
   const std::vector<double> limit = dss_path(accurate);
   IntegrationOptions relaxed_fine = kMidpoint3e3;
   relaxed_fine.substep_tolerance = 1e-4;
   relaxed_fine.kernel = PlasticKernel::relaxed_midpoint;
-  const IntegrationOptions relaxed{.substep_tolerance = 2e-2,
-                                   .substep_floor_ratio = 0.01,
-                                   .rotation_tolerance = 0.3,
-                                   .kernel = PlasticKernel::relaxed_midpoint};
+  const IntegrationOptions& relaxed = kDefault;
   const double same_limit = largest_difference(dss_path(relaxed_fine), limit) / 102e3;
   const std::vector<Sym3> history = dss_increments(accurate);
   const std::vector<double> accurate_replay = dss_replay(history, accurate);
@@ -678,21 +683,22 @@ TEST(SanisandAccuracy, RelaxedKernelConvergesToTheSameDssPath) {
 }
 
 // Same limit with the lagged predictor: at ε_s 1e-4 it gives the cutting plane's closed-loop
-// DSS path, and at the default's rule it is no further from it than the default.
+// DSS path, and at the midpoint kernel's rule (ε_s 1e-2, θ 0.04) it is no further from it than
+// the midpoint kernel without it.
 TEST(SanisandAccuracy, LaggedPredictorConvergesToTheSameDssPath) {
   const std::vector<double> limit = dss_path(cutting_plane(1e-4));
   IntegrationOptions lagged_fine = kMidpoint3e3;
   lagged_fine.substep_tolerance = 1e-4;
   lagged_fine.lagged_predictor = true;
-  IntegrationOptions lagged = kDefault;
+  IntegrationOptions lagged = kMidpointRotation;
   lagged.lagged_predictor = true;
   const double same_limit = largest_difference(dss_path(lagged_fine), limit) / 102e3;
   const double lagged_error = largest_difference(dss_path(lagged), limit) / 102e3;
-  const double default_error = largest_difference(dss_path(kDefault), limit) / 102e3;
+  const double default_error = largest_difference(dss_path(kMidpointRotation), limit) / 102e3;
   const double former_error = largest_difference(dss_path(kCuttingPlane), limit) / 102e3;
   std::printf(
-      "DSS path vs cutting plane eps_s 1e-4 (/p0): lagged eps_s 1e-4 %.2e, lagged at the "
-      "default's rule %.2e, the default %.2e, cutting plane 1e-3 %.2e\n",
+      "DSS path vs cutting plane eps_s 1e-4 (/p0): lagged eps_s 1e-4 %.2e, lagged at eps_s "
+      "1e-2 theta 0.04 %.2e, without it %.2e, cutting plane 1e-3 %.2e\n",
       same_limit, lagged_error, default_error, former_error);
   EXPECT_LT(same_limit, 0.2 * former_error);
   EXPECT_LT(lagged_error, 1.5 * default_error);

@@ -118,7 +118,9 @@ TEST(SanisandProperties, LaggedPredictorRandomStatesAndIncrements) {
   coarse_options.lagged_predictor = true;
   const RobustnessTally coarse = check_robustness(reference, 5000, 1e-2, 20261214, coarse_options);
   EXPECT_LE(coarse.failed, 5) << "ok " << coarse.ok << " unreliable " << coarse.unreliable;
-  IntegrationOptions default_options;
+  // The midpoint kernel's rule (the option acts on that kernel only).
+  IntegrationOptions default_options{
+      .substep_tolerance = 1e-2, .rotation_tolerance = 0.04, .kernel = PlasticKernel::midpoint};
   default_options.lagged_predictor = true;
   const RobustnessTally small =
       check_robustness(sanisand_from_table("toyoura-dm04"), 2000, 1e-4, 8, default_options);
@@ -128,11 +130,14 @@ TEST(SanisandProperties, LaggedPredictorRandomStatesAndIncrements) {
 }
 
 // With Sf on the option changes nothing: the Sf DSS through liquefaction (p down to a few kPa,
-// l > 0) is bitwise that of the default.
+// l > 0) is bitwise that of the midpoint kernel without it.
 TEST(SanisandProperties, LaggedPredictorLeavesSfModelsUnchanged) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
   ASSERT_TRUE(params.sf);
-  IntegrationOptions lagged;
+  // At the midpoint kernel's rule: the option acts on that kernel only.
+  const IntegrationOptions midpoint{
+      .substep_tolerance = 1e-2, .rotation_tolerance = 0.04, .kernel = PlasticKernel::midpoint};
+  IntegrationOptions lagged = midpoint;
   lagged.lagged_predictor = true;
   const SanisandState initial =
       sanisand_initial_state(params, tensor::from_components(51e3, 51e3, 102e3, 0, 0, 0), 0.5836);
@@ -140,7 +145,7 @@ TEST(SanisandProperties, LaggedPredictorLeavesSfModelsUnchanged) {
   double direction = 1.0;
   for (int i = 0; i < 8000; ++i) {
     const Sym3 d = tensor::from_components(0, 0, 0, 0, 0, 0.5 * direction * 1e-5);
-    with_default = update(params, with_default, d, {}).state;
+    with_default = update(params, with_default, d, midpoint).state;
     with_lag = update(params, with_lag, d, lagged).state;
     ASSERT_EQ(with_default, with_lag) << "increment " << i;
     if (direction * with_default.stress(0, 2) >= 0.174 * 102e3) direction = -direction;
