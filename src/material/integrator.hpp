@@ -198,6 +198,12 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
   }
   info.substep_cap_hit = cap_hit;
   info.substep_floor_applied = p_rule > p_start;
+  // Where the trial hardly crosses n the relaxed direction is the midpoint's to within its
+  // error and costs more than it (continuum zones' small steps): the midpoint kernel there.
+  IntegrationOptions substep_options = options;
+  if (options.kernel == PlasticKernel::relaxed_midpoint && rotation_bound &&
+      trial.rotation <= options.relaxed_min_rotation * k)
+    substep_options.kernel = PlasticKernel::midpoint;
 
   // Progress is counted in units of 1/(k·2^kMaxHalvings) so halving never accumulates
   // round-off in the fraction of the increment already integrated.
@@ -220,8 +226,8 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
     bool plastic = false;
     // The last sub-increment's rates would not be read: not stored.
     lag.store = done + size < total;
-    if (integrate_substep<M>(params, from, next, fraction * d_strain, options, p_min, info, plastic,
-                             lag_in_use)) {
+    if (integrate_substep<M>(params, from, next, fraction * d_strain, substep_options, p_min, info,
+                             plastic, lag_in_use)) {
       current_index = 1 - current_index;
       done += size;
       ++info.substeps;

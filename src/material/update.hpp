@@ -79,6 +79,11 @@ struct IntegrationOptions {
   /// error on the cyclic DSS 1.0e-4 p0 against the spec rule's 1.9e-4; at 0.35 it is 5e-4).
   /// The midpoint kernel, whose n is explicit, needs 0.04 (docs/material.md).
   double rotation_tolerance = 0.3;
+  /// Relaxed-direction kernel under the pressure rule with the rotation bound: sub-increments
+  /// whose trial crosses n by at most this many cone radii are returned by the midpoint
+  /// kernel (there its explicit n is as accurate: 0.04 was its own bound, and the closed form
+  /// costs more than it on the continuum's small steps; 0 = the relaxed direction everywhere).
+  double relaxed_min_rotation = 0.04;
   int max_iterations = 50;  ///< cutting-plane iterations before halving
   TangentKind tangent = TangentKind::none;
   SubsteppingRule substepping = SubsteppingRule::pressure_rule;

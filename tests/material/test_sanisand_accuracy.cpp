@@ -519,6 +519,38 @@ TEST(SanisandAccuracy, RelaxedKernelLocalErrorInShear) {
   EXPECT_GT(relaxed_half / relaxed_quarter, 5.0);
 }
 
+// Where the trial does not cross n (axisymmetric triaxial: n, the trial's move and α stay on
+// the axis) the relaxed kernel is the midpoint kernel: the sub-increments on the cone are handed
+// to it (IntegrationOptions::relaxed_min_rotation), and with the hand-over off its closed-form
+// direction is the axis too. Only the first increment, from the isotropic state inside the cone,
+// takes the relaxed path either way (the trial meets the cone there): agreement to round-off.
+TEST(SanisandAccuracy, RelaxedKernelIsTheMidpointKernelWithoutRotation) {
+  const SanisandParams params = sanisand_from_table("toyoura-dm04", {}, {.sf = false});
+  IntegrationOptions midpoint = kDefault;
+  midpoint.kernel = PlasticKernel::midpoint;
+  IntegrationOptions everywhere = kDefault;
+  everywhere.relaxed_min_rotation = 0.0;
+  SanisandState relaxed_state = sanisand_initial_state(params, isotropic(293e3), 0.808);
+  SanisandState midpoint_state = relaxed_state, everywhere_state = relaxed_state;
+  double worst = 0.0, worst_everywhere = 0.0;
+  for (int i = 0; i < 3000; ++i) {
+    const Sym3 d = tensor::from_components(-0.5e-5, -0.5e-5, 1e-5, 0, 0, 0);
+    relaxed_state = update(params, relaxed_state, d, kDefault).state;
+    midpoint_state = update(params, midpoint_state, d, midpoint).state;
+    everywhere_state = update(params, everywhere_state, d, everywhere).state;
+    const double p = tensor::mean(midpoint_state.stress);
+    worst = std::max(worst, tensor::norm(relaxed_state.stress - midpoint_state.stress) / p);
+    worst_everywhere = std::max(worst_everywhere,
+                                tensor::norm(everywhere_state.stress - midpoint_state.stress) / p);
+  }
+  std::printf(
+      "undrained triaxial against the midpoint kernel: relaxed %.2e p, relaxed direction "
+      "everywhere %.2e p\n",
+      worst, worst_everywhere);
+  EXPECT_LT(worst, 1e-10);
+  EXPECT_LT(worst_everywhere, 1e-9);
+}
+
 namespace {
 /// Stress error of an increment of two equal shear sub-increments `d_gamma` (the second one is
 /// where the lagged predictor acts) against 8192 cutting-plane steps.
