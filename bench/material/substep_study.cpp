@@ -385,7 +385,7 @@ int main(int argc, char** argv) {
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.1", with_rotation(midpoint(5e-2, 0.01), 0.1)},
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.05", with_rotation(midpoint(5e-2, 0.01), 0.05)},
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.04", with_rotation(midpoint(5e-2, 0.01), 0.04)},
-      {"midpoint ε_s 1e-2, floor 0.01, θ 0.04 (previous default)",
+      {"midpoint ε_s 1e-2, floor 0.01, θ 0.04 (midpoint default)",
        with_rotation(midpoint(1e-2, 0.01), 0.04)},
       {"midpoint ε_s 2e-2, floor 0.01, θ 0.04", with_rotation(midpoint(2e-2, 0.01), 0.04)},
       {"midpoint ε_s 5e-2, floor 0.01, θ 0.03", with_rotation(midpoint(5e-2, 0.01), 0.03)},

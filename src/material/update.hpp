@@ -80,10 +80,13 @@ struct IntegrationOptions {
   /// The midpoint kernel, whose n is explicit, needs 0.04 (docs/material.md).
   double rotation_tolerance = 0.3;
   /// Relaxed-direction kernel under the pressure rule with the rotation bound: sub-increments
-  /// whose trial crosses n by at most this many cone radii are returned by the midpoint
-  /// kernel (there its explicit n is as accurate: 0.04 was its own bound, and the closed form
-  /// costs more than it on the continuum's small steps; 0 = the relaxed direction everywhere).
-  double relaxed_min_rotation = 0.04;
+  /// whose trial crosses n by at most this many cone radii are returned by the midpoint kernel
+  /// (its explicit n is accurate there: its rotation error at 0.01 is ≈ 1/64 of that at 0.04,
+  /// its own former bound), which is cheaper on the continuum's small steps (320 Sf zones:
+  /// +7 % per step against the midpoint default, +13 % without the hand-over). At 0.04 the
+  /// liquefied Sf DSS whole run left its bar (6.0e-2 p0 against 3.9e-2; 1.2e-2 at 0.01).
+  /// 0 = the relaxed direction everywhere.
+  double relaxed_min_rotation = 0.01;
   int max_iterations = 50;  ///< cutting-plane iterations before halving
   TangentKind tangent = TangentKind::none;
   SubsteppingRule substepping = SubsteppingRule::pressure_rule;
