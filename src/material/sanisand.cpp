@@ -260,6 +260,60 @@ bool relaxed_direction(const Sym3& y0, const Sym3& move, double radius0, double 
       (coef_y * inv_radius0) * y0 + (coef_m * inv_radius) * move + (coef_d * inv_radius) * drive;
   return true;
 }
+
+/// The rates of the return at a state for a given loading direction n (the hot-path form of
+/// evaluate(), with the constants precomputed): what a cutting-plane iterate and the relaxed
+/// kernel's predictor both take.
+struct ConeRates {
+  double G, K;
+  Sym3 n2;  ///< n n
+  double tr_n3, cos3theta;
+  double alpha_n;         ///< α : n
+  double bound_coef;      ///< (α_θ^b) : n = sqrt(2/3) (g M e^(−n_b ψ) − m)
+  double dilatancy_coef;  ///< (α_θ^d) : n
+  double D, h, B, C, K_p;
+  double df_Ce_R;  ///< ∂f/∂σ : C^e : R
+};
+
+/// `alpha_in` is passed apart from `state`: the relaxed predictor takes the start's rates with
+/// the trial's α_in (after the reversal rule).
+ConeRates cone_rates(const SanisandConstants& constants, const SanisandState& state,
+                     const Sym3& alpha_in, const Sym3& n, double p, double sqrt_p) {
+  const SanisandParams& params = *constants.params;
+  ConeRates r;
+  r.G = constants.shear_factor * void_ratio_stiffness(state.void_ratio) * sqrt_p;
+  r.K = constants.bulk_to_shear * r.G;
+  r.n2 = n * n;
+  r.tr_n3 = r.n2.cwiseProduct(n).sum();
+  r.cos3theta = std::clamp(kSqrt6 * r.tr_n3, -1.0, 1.0);
+  const double g = lode_interpolation(params.c, r.cos3theta);
+  const double psi = state_parameter(constants, state.void_ratio, p);
+  r.alpha_n = state.alpha.cwiseProduct(n).sum();
+
+  // (α_θ^b − α) : n and (α_θ^d − α) : n  (images along n, n : n = 1)
+  const double gM = g * params.M;
+  r.bound_coef = kSqrt2over3 * (gM * std::exp(-params.n_b * psi) - params.m);
+  r.dilatancy_coef = kSqrt2over3 * (gM * std::exp(params.n_d * psi) - params.m);
+
+  const double phi = sf_factor(constants, p, state.liquefaction_factor);
+  // D = A_d (α_θ^d − α) : n,  A_d = A0 (1 + <z : n>)
+  const double A_d = params.A0 * phi * (1.0 + macaulay(state.fabric.cwiseProduct(n).sum()));
+  r.D = A_d * (r.dilatancy_coef - r.alpha_n);
+  // h = b0 / ((α − α_in) : n),  b0 = G0 h0 (1 − c_h e) (p / p_at)^(−1/2)
+  // (one division: b0 / sqrt(p) / ((α − α_in) : n) as b0 / (sqrt(p) (α − α_in) : n))
+  const double reversal_distance =
+      std::max(r.alpha_n - alpha_in.cwiseProduct(n).sum(), kReversalDistanceFloor);
+  r.h = constants.b0_factor * phi * (1.0 - params.c_h * state.void_ratio) /
+        (sqrt_p * reversal_distance);
+  r.K_p = 2.0 / 3.0 * p * r.h * (r.bound_coef - r.alpha_n);
+
+  // R' = B n − C (n² − I/3);  ∂f/∂σ : C^e : R = 2G (B − C tr n³) − K D (α : n + sqrt(2/3) m)
+  const double lode_weight = constants.lode_ratio * g;
+  r.B = 1.0 + 1.5 * lode_weight * r.cos3theta;
+  r.C = 3.0 * std::sqrt(1.5) * lode_weight;
+  r.df_Ce_R = 2.0 * r.G * (r.B - r.C * r.tr_n3) - r.K * r.D * (r.alpha_n + constants.cone);
+  return r;
+}
 }  // namespace
 
 double SanisandTraits::yield(const Params& constants, const State& state) {
@@ -365,44 +419,18 @@ bool SanisandTraits::plastic_correction(const Params& constants, State& state, d
   const SanisandParams& params = *constants.params;
   const double p = tensor::mean(state.stress);
   const double sqrt_p = std::sqrt(p);
-  const double G = constants.shear_factor * void_ratio_stiffness(state.void_ratio) * sqrt_p;
-  const double K = constants.bulk_to_shear * G;
 
   // n = (r − α)/|r − α| = (s − p α)/|s − p α|; `f` is yield(state) (integrate_substep evaluates
   // it right before), so |s − p α| = f + sqrt(2/3) m p without a second square root.
   const Sym3 distance = state.stress - p * (state.alpha + Sym3::Identity());
   const double distance_norm = std::max(f + constants.cone * p, 0.0);
   const Sym3 n = distance_norm > 0.0 ? Sym3(distance * (1.0 / distance_norm)) : axial_direction();
-  const Sym3 n2 = n * n;
-  const double tr_n3 = n2.cwiseProduct(n).sum();
-  const double cos3theta = std::clamp(kSqrt6 * tr_n3, -1.0, 1.0);
-  const double g = lode_interpolation(params.c, cos3theta);
-  const double psi = state_parameter(constants, state.void_ratio, p);
-  const double alpha_n = state.alpha.cwiseProduct(n).sum();
-
-  // (α_θ^b − α) : n and (α_θ^d − α) : n  (images along n, n : n = 1)
-  const double gM = g * params.M;
-  const double bound_coef = kSqrt2over3 * (gM * std::exp(-params.n_b * psi) - params.m);
-  const double dilatancy_coef = kSqrt2over3 * (gM * std::exp(params.n_d * psi) - params.m);
-
-  const double phi = sf_factor(constants, p, state.liquefaction_factor);
-  // D = A_d (α_θ^d − α) : n,  A_d = A0 (1 + <z : n>)
-  const double A_d = params.A0 * phi * (1.0 + macaulay(state.fabric.cwiseProduct(n).sum()));
-  const double D = A_d * (dilatancy_coef - alpha_n);
-  // h = b0 / ((α − α_in) : n),  b0 = G0 h0 (1 − c_h e) (p / p_at)^(−1/2)
-  // (one division: b0 / sqrt(p) / ((α − α_in) : n) as b0 / (sqrt(p) (α − α_in) : n))
-  const double reversal_distance =
-      std::max(alpha_n - state.alpha_in.cwiseProduct(n).sum(), kReversalDistanceFloor);
-  const double h = constants.b0_factor * phi * (1.0 - params.c_h * state.void_ratio) /
-                   (sqrt_p * reversal_distance);
-  const double K_p = 2.0 / 3.0 * p * h * (bound_coef - alpha_n);
-
-  // R' = B n − C (n² − I/3);  ∂f/∂σ : C^e : R = 2G (B − C tr n³) − K D (α : n + sqrt(2/3) m)
-  const double lode_weight = constants.lode_ratio * g;
-  const double B = 1.0 + 1.5 * lode_weight * cos3theta;
-  const double C = 3.0 * std::sqrt(1.5) * lode_weight;
-  const double n_alpha_coef = alpha_n + constants.cone;
-  const double df_Ce_R = 2.0 * G * (B - C * tr_n3) - K * D * n_alpha_coef;
+  const ConeRates rates = cone_rates(constants, state, state.alpha_in, n, p, sqrt_p);
+  const double G = rates.G, K = rates.K, D = rates.D, h = rates.h, B = rates.B, C = rates.C;
+  const double K_p = rates.K_p, df_Ce_R = rates.df_Ce_R;
+  const double bound_coef = rates.bound_coef;
+  const Sym3& n2 = rates.n2;
+  const double n_alpha_coef = rates.alpha_n + constants.cone;
 
   // ΔL = f / (∂f/∂σ : C^e : R + K_p)
   const double denominator = df_Ce_R + K_p;
@@ -471,31 +499,12 @@ bool SanisandTraits::relaxed_prediction(const Params& constants, const State& st
     return false;
   }
   const Sym3 n = distance * (1.0 / distance_norm);
-  const double sqrt_p = std::sqrt(p);
-  const double G = constants.shear_factor * void_ratio_stiffness(start.void_ratio) * sqrt_p;
-  const double K = constants.bulk_to_shear * G;
-  const Sym3 n2 = n * n;
-  const double tr_n3 = n2.cwiseProduct(n).sum();
-  const double cos3theta = std::clamp(kSqrt6 * tr_n3, -1.0, 1.0);
-  const double g = lode_interpolation(params.c, cos3theta);
-  const double psi = state_parameter(constants, start.void_ratio, p);
-  const double alpha_n = start.alpha.cwiseProduct(n).sum();
-  const double gM = g * params.M;
-  const double bound_coef = kSqrt2over3 * (gM * std::exp(-params.n_b * psi) - params.m);
-  const double dilatancy_coef = kSqrt2over3 * (gM * std::exp(params.n_d * psi) - params.m);
-  const double phi = sf_factor(constants, p, start.liquefaction_factor);
-  const double A_d = params.A0 * phi * (1.0 + macaulay(start.fabric.cwiseProduct(n).sum()));
-  const double D = A_d * (dilatancy_coef - alpha_n);
   // α_in of the trial: the reversal rule has run.
-  const double reversal_distance =
-      std::max(alpha_n - trial.alpha_in.cwiseProduct(n).sum(), kReversalDistanceFloor);
-  const double h = constants.b0_factor * phi * (1.0 - params.c_h * start.void_ratio) /
-                   (sqrt_p * reversal_distance);
-  const double lode_weight = constants.lode_ratio * g;
-  const double B = 1.0 + 1.5 * lode_weight * cos3theta;
-  const double C = 3.0 * std::sqrt(1.5) * lode_weight;
-  const double K_p = 2.0 / 3.0 * p * h * (bound_coef - alpha_n);
-  const double df_Ce_R = 2.0 * G * (B - C * tr_n3) - K * D * (alpha_n + constants.cone);
+  const ConeRates rates = cone_rates(constants, start, trial.alpha_in, n, p, std::sqrt(p));
+  const double G = rates.G, K = rates.K, D = rates.D, h = rates.h, B = rates.B, C = rates.C;
+  const double K_p = rates.K_p, df_Ce_R = rates.df_Ce_R;
+  const double bound_coef = rates.bound_coef;
+  const Sym3& n2 = rates.n2;
   const double denominator = df_Ce_R + K_p;
   if (!(denominator > kIllPosedRatio * (std::abs(K_p) + std::abs(df_Ce_R)))) return false;
   const double d_lambda = f / denominator;
