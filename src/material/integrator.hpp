@@ -23,7 +23,7 @@
 //                                                 // PlasticKernel::midpoint (second pass);
 //                                                 // stores its rates in *lag when given;
 //                                                 // flow: direction of relaxed_midpoint
-//   struct RelaxedFlow { Sym3 direction; bool valid; };
+//   struct RelaxedFlow { Sym3 direction; bool valid; double d_lambda; ... };
 //   bool relaxed_prediction(const Params&, const State& start, const State& trial, double f,
 //                           State& end, RelaxedFlow& flow);  // relaxed_midpoint's predictor
 //   using Lag;                                    // rates of one midpoint return
@@ -126,20 +126,21 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
   // site of the midpoint pass for both predictors (a second one cost the default 3 % in
   // inlining).
   double d_lambda_start = 0.0;
-  bool lagged = midpoint && !relaxed && lag_was_valid && !flags.cut_off &&
-                M::lagged_prediction(params, lag->rates, trial, f, state, d_lambda_start);
+  // `predicted`: `state` holds a predictor other than the cutting-plane iterate.
+  bool predicted = midpoint && !relaxed && lag_was_valid && !flags.cut_off &&
+                   M::lagged_prediction(params, lag->rates, trial, f, state, d_lambda_start);
   // Relaxed-direction kernel: its own predictor (the start state's rates along the relaxed
   // direction) in place of the cutting-plane iterate, and that direction for the midpoint
   // pass. Where the start is not on the cone the cutting-plane iterate predicts.
   typename M::RelaxedFlow relaxed_flow;
   if (relaxed && !flags.cut_off &&
       M::relaxed_prediction(params, start, trial, f, state, relaxed_flow)) {
-    lagged = true;
+    predicted = true;
     d_lambda_start = relaxed_flow.d_lambda;
   }
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     ++info.iterations;
-    if (!lagged && !M::plastic_correction(params, state, f, p_min, flags)) return false;
+    if (!predicted && !M::plastic_correction(params, state, f, p_min, flags)) return false;
     // Midpoint kernel: the first cutting-plane iterate is predictor enough (it only places the
     // midpoint, to O(h²)); the midpoint pass solves f = 0 itself. If it cannot converge (its
     // line from the trial misses the cone, or the return was ill-posed) the cutting plane goes
@@ -152,8 +153,8 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
       if (lag != nullptr) lag->valid = rates_out != nullptr && !flags.cut_off;
       return true;
     }
-    if (lagged) {
-      lagged = false;
+    if (predicted) {
+      predicted = false;
       d_lambda_start = 0.0;
       state = trial;
       iteration = -1;  // the cutting-plane predictor's first iteration next

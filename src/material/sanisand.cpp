@@ -513,8 +513,8 @@ bool SanisandTraits::relaxed_prediction(const Params& constants, const State& st
   const Sym3 flow_drive = d_lambda * ((K * D + 2.0 / 3.0 * p * h) * start.alpha +
                                       (2.0 * G * C) * (n2 - Sym3::Identity() * (1.0 / 3.0)));
   if (!flow_drive.allFinite()) return false;
-  Sym3 direction = n;
-  if (!relaxed_direction(distance, move, radius, radius, flow_drive, direction)) direction = n;
+  Sym3 direction = n;  // kept where the closed form does not apply
+  relaxed_direction(distance, move, radius, radius, flow_drive, direction);
   const Sym3 R_dev = B * direction - C * (direction * direction) + (C / 3.0) * Sym3::Identity();
   Sym3 stress = trial.stress - (d_lambda * 2.0 * G) * R_dev;
   stress.diagonal().array() -= d_lambda * K * D;
