@@ -53,10 +53,6 @@ struct StepFlags {
 inline constexpr int kMaxHalvings = 24;
 
 namespace detail {
-inline bool all_finite(const Sym3& a) {
-  return a.allFinite();
-}
-
 /// Number of equal sub-increments so that each elastic trial stress increment stays within
 /// ε_s·p (spec step 1): the smallest power of two k with |Δσ_trial|/k ≤ ε_s p.
 inline int substep_count(double trial_norm, double p, double tolerance, int max_substeps,
@@ -173,8 +169,8 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
 }
 
 namespace detail {
-/// Spec step 1: k equal sub-increments (halving one that does not converge). `end` is the end
-/// state on success.
+/// Spec step 1: k equal sub-increments (halving one that does not converge). `end` enters as a
+/// copy of `start` and is the end state on success (unspecified on failure).
 template <class M>
 bool integrate_pressure_rule(const typename M::Params& params, const typename M::State& start,
                              const Sym3& d_strain, const IntegrationOptions& options, double p_min,
@@ -212,8 +208,10 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
   const long long total = static_cast<long long>(k) * kUnitsPerSubstep;
   long long done = 0;
   long long chunk = kUnitsPerSubstep;
-  // Two buffers swapped by index: one state copy per sub-increment.
-  State buffers[2] = {start, start};
+  // Two buffers swapped by index, `end` one of them: one state copy per sub-increment, and one
+  // more at the end when the last sub-increment landed in the other.
+  State scratch;
+  State* buffers[2] = {&end, &scratch};
   int current_index = 0;
   LaggedRates<M> lag;
   LaggedRates<M>* lag_in_use =
@@ -221,8 +219,8 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
   while (done < total) {
     const long long size = std::min(chunk, total - done);
     const double fraction = static_cast<double>(size) / static_cast<double>(total);
-    const State& from = buffers[current_index];
-    State& next = buffers[1 - current_index];
+    const State& from = *buffers[current_index];
+    State& next = *buffers[1 - current_index];
     next = from;
     bool plastic = false;
     // The last sub-increment's rates would not be read: not stored.
@@ -241,7 +239,7 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
     }
     if (info.substeps + 1 > options.max_substeps * 64) return false;
   }
-  end = buffers[current_index];
+  if (current_index == 1) end = scratch;
   return true;
 }
 
@@ -337,15 +335,18 @@ UpdateResult<typename M::State> integrate(const typename M::Params& params,
   UpdateInfo& info = result.info;
   info.substeps = 0;
   const double p_start = M::pressure(start);
-  auto fail = [&]() {
+  // Every return names `result`, so it is built in the caller's storage (no copy of it).
+  auto mark_failed = [&]() {
     result.state = start;
     info.status = Status::failed;
-    return result;
   };
-  if (!detail::all_finite(d_strain) || !(p_start > 0.0) || !std::isfinite(p_start)) return fail();
+  if (!tensor::all_finite(d_strain) || !(p_start > 0.0) || !std::isfinite(p_start)) {
+    mark_failed();
+    return result;
+  }
 
   const double p_min = options.low_stress_ratio * p_at;
-  State current = start;
+  State& current = result.state;  // a copy of `start` until the rule writes the end state
   bool last_plastic = false;
   bool integrated = false;
   switch (options.substepping) {
@@ -358,14 +359,17 @@ UpdateResult<typename M::State> integrate(const typename M::Params& params,
                                                       info, current, last_plastic);
       break;
   }
-  if (!integrated) return fail();
+  if (!integrated) {
+    mark_failed();
+    return result;
+  }
 
   const double p_end = M::pressure(current);
   const double f_end = M::yield(params, current);
-  if (!detail::all_finite(current.stress) || !(p_end > 0.0) || !std::isfinite(f_end)) {
-    return fail();
+  if (!tensor::all_finite(current.stress) || !(p_end > 0.0) || !std::isfinite(f_end)) {
+    mark_failed();
+    return result;
   }
-  result.state = current;
   info.yield_ratio = std::max(f_end, 0.0) / p_end;
   if (info.substep_cap_hit || info.low_stress_cutoff || info.normal_fallback) {
     info.status = Status::unreliable;

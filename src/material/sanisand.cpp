@@ -386,7 +386,7 @@ bool SanisandTraits::elastic_predictor(const Params& constants, State& state, co
     // dl = −c_r l |dεv| integrated exactly: l decays, never below 0.
     state.liquefaction_factor *= std::exp(-params.c_r * std::abs(volumetric));
   }
-  return state.void_ratio > 0.0 && std::isfinite(p1) && state.stress.allFinite();
+  return state.void_ratio > 0.0 && std::isfinite(p1) && tensor::all_finite(state.stress);
 }
 
 void SanisandTraits::begin_plastic(const Params& constants, const State& start, State& trial) {
@@ -444,7 +444,7 @@ bool SanisandTraits::plastic_correction(const Params& constants, State& state, d
     const Sym3 ce_df = 2.0 * G * n - K * n_alpha_coef * Sym3::Identity();
     state.stress -= f / tensor::contract(df_dsigma, ce_df) * ce_df;
     flags.normal_fallback = true;
-    return tensor::mean(state.stress) > 0.0 && state.stress.allFinite();
+    return tensor::mean(state.stress) > 0.0 && tensor::all_finite(state.stress);
   }
   const double d_lambda = f / denominator;
 
@@ -472,7 +472,7 @@ bool SanisandTraits::plastic_correction(const Params& constants, State& state, d
   }
 
   const double p_new = tensor::mean(state.stress);
-  if (!(p_new > 0.0) || !state.stress.allFinite()) return false;
+  if (!(p_new > 0.0) || !tensor::all_finite(state.stress)) return false;
   if (p_new < p_min) {
     state.stress *= p_min / p_new;  // spec low-stress treatment: p := p_min keeping r
     flags.cut_off = true;
@@ -512,13 +512,13 @@ bool SanisandTraits::relaxed_prediction(const Params& constants, const State& st
   // dilatancy's change of p and the back-stress's hardening move y across n besides the strain.
   const Sym3 flow_drive = d_lambda * ((K * D + 2.0 / 3.0 * p * h) * start.alpha +
                                       (2.0 * G * C) * (n2 - Sym3::Identity() * (1.0 / 3.0)));
-  if (!flow_drive.allFinite()) return false;
+  if (!tensor::all_finite(flow_drive)) return false;
   Sym3 direction = n;  // kept where the closed form does not apply
   relaxed_direction(distance, move, radius, radius, flow_drive, direction);
   const Sym3 R_dev = B * direction - C * (direction * direction) + (C / 3.0) * Sym3::Identity();
   Sym3 stress = trial.stress - (d_lambda * 2.0 * G) * R_dev;
   stress.diagonal().array() -= d_lambda * K * D;
-  if (!(tensor::mean(stress) > 0.0) || !stress.allFinite()) return false;
+  if (!(tensor::mean(stress) > 0.0) || !tensor::all_finite(stress)) return false;
   end.stress = tensor::symmetrize(stress);
   end.alpha = tensor::symmetrize(
       Sym3(trial.alpha + (d_lambda * 2.0 / 3.0 * h) * (bound_coef * direction - trial.alpha)));
@@ -561,17 +561,17 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
   const double G = constants.shear_factor * void_ratio_stiffness(e_m) * sqrt_p;
   const double K = constants.bulk_to_shear * G;
 
-  const Sym3 distance = stress_m - p * (alpha_m + Sym3::Identity());
-  const double distance_norm = std::sqrt(distance.squaredNorm());
-  if (!(distance_norm > 0.0)) return false;
-  Sym3 n = distance * (1.0 / distance_norm);
-  const Sym3 s_trial = tensor::deviator(start.stress) + (2.0 * G) * tensor::deviator(d_strain);
-  const double p_trial = tensor::mean(trial.stress);
   // Relaxed-direction kernel: the flow direction of the rotation integrated over the
   // sub-increment replaces the midpoint's n (the midpoint state still places p, α, e, z, l and
   // gives the rates; taking the direction again with the midpoint's G and radius changed
-  // nothing measurable: docs/material.md).
-  if (flow != nullptr && flow->valid) n = flow->direction;
+  // nothing measurable: docs/material.md), so the midpoint's own n is not formed.
+  const Sym3 distance = stress_m - p * (alpha_m + Sym3::Identity());
+  const double distance_squared = distance.squaredNorm();
+  if (!(distance_squared > 0.0)) return false;
+  const bool relaxed = flow != nullptr && flow->valid;
+  const Sym3 n = relaxed ? flow->direction : Sym3(distance * (1.0 / std::sqrt(distance_squared)));
+  const Sym3 s_trial = tensor::deviator(start.stress) + (2.0 * G) * tensor::deviator(d_strain);
+  const double p_trial = tensor::mean(trial.stress);
   const Sym3 n2 = n * n;
   const double tr_n3 = n2.cwiseProduct(n).sum();
   const double cos3theta = std::clamp(kSqrt6 * tr_n3, -1.0, 1.0);
@@ -662,7 +662,7 @@ bool SanisandTraits::midpoint_correction(const Params& constants, const State& s
       tensor::symmetrize(Sym3(trial.alpha + d_lambda * tensor::symmetrize(hardening_rate)));
   const double plastic_volumetric = d_lambda * D;
   const double p_new = tensor::mean(stress);
-  if (!(p_new > 0.0) || !stress.allFinite()) return false;
+  if (!(p_new > 0.0) || !tensor::all_finite(stress)) return false;
   bool cut_off = false;
   if (p_new < p_min) {
     stress *= p_min / p_new;
@@ -722,7 +722,7 @@ bool SanisandTraits::lagged_prediction(const Params& constants, const Lag& lag, 
   if (params.sf) return false;
   d_lambda = f / lag.denominator;
   Sym3 stress = trial.stress - d_lambda * lag.stress_rate;
-  if (!(d_lambda > 0.0) || !(tensor::mean(stress) > 0.0) || !stress.allFinite()) return false;
+  if (!(d_lambda > 0.0) || !(tensor::mean(stress) > 0.0) || !tensor::all_finite(stress)) return false;
   end.stress = stress;
   end.alpha = trial.alpha + d_lambda * lag.alpha_rate;
   end.fabric = trial.fabric + d_lambda * lag.fabric_rate;
@@ -759,7 +759,7 @@ UpdateResult<SanisandState> update(const SanisandParams& params, const SanisandS
 SanisandState sanisand_initial_state(const SanisandParams& params, const Sym3& stress,
                                      double void_ratio) {
   const double p = tensor::mean(stress);
-  if (!stress.allFinite() || !(p > 0.0)) {
+  if (!tensor::all_finite(stress) || !(p > 0.0)) {
     throw input_error("the initial mean effective stress must be positive (compression positive)",
                       {.key = "p", .value = std::to_string(p), .allowed = "> 0 Pa"});
   }
