@@ -112,8 +112,9 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
   M::begin_plastic(params, start, state);
   const bool relaxed = options.kernel == PlasticKernel::relaxed_midpoint;
   const bool midpoint = options.kernel == PlasticKernel::midpoint || relaxed;
-  typename M::State trial;
-  if (midpoint) trial = state;
+  // The midpoint kernels read the trial after the predictor has moved `state`. Constructed as a
+  // copy whatever the kernel: default construction zeroes as many bytes as the copy moves.
+  const typename M::State trial = state;
   typename M::Lag* rates_out = lag != nullptr && lag->store ? &lag->rates : nullptr;
   // Lagged predictor: the previous return's rates place the midpoint instead of a fresh
   // cutting-plane iterate (the predictor only places the midpoint, to O(h²), and an O(h) lag
