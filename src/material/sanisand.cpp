@@ -722,7 +722,8 @@ bool SanisandTraits::lagged_prediction(const Params& constants, const Lag& lag, 
   if (params.sf) return false;
   d_lambda = f / lag.denominator;
   Sym3 stress = trial.stress - d_lambda * lag.stress_rate;
-  if (!(d_lambda > 0.0) || !(tensor::mean(stress) > 0.0) || !tensor::all_finite(stress)) return false;
+  if (!(d_lambda > 0.0) || !(tensor::mean(stress) > 0.0) || !tensor::all_finite(stress))
+    return false;
   end.stress = stress;
   end.alpha = trial.alpha + d_lambda * lag.alpha_rate;
   end.fabric = trial.fabric + d_lambda * lag.fabric_rate;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <limits>
 #include <random>
 
 #include "core/sym3.hpp"
@@ -89,4 +90,33 @@ TEST(Sym3, VoigtRoundTrips) {
   const Sym3 stress = from_components(10, 20, 30, 4, 5, 6);
   EXPECT_NEAR(contract(stress, strain),
               to_voigt_stress(stress).dot(to_voigt_engineering_strain(strain)), 1e-15);
+}
+
+TEST(Sym3, AllFiniteAgreesWithEigenOnEveryEntry) {
+  // The material's hot path checks finiteness by one sum; it must say what Eigen's allFinite
+  // says for a NaN or an infinity in any single entry, and for opposite infinities that cancel
+  // to NaN in the sum.
+  std::mt19937_64 rng(7);
+  const double specials[] = {std::numeric_limits<double>::quiet_NaN(),
+                             std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity()};
+  for (int trial = 0; trial < 100; ++trial) {
+    const Sym3 finite = 1e5 * random_sym(rng);
+    EXPECT_TRUE(all_finite(finite));
+    EXPECT_EQ(all_finite(finite), finite.allFinite());
+    for (int entry = 0; entry < 9; ++entry) {
+      for (const double special : specials) {
+        Sym3 a = finite;
+        a(entry / 3, entry % 3) = special;
+        EXPECT_FALSE(all_finite(a));
+        EXPECT_EQ(all_finite(a), a.allFinite());
+      }
+    }
+  }
+  Sym3 opposite = Sym3::Zero();
+  opposite(0, 0) = std::numeric_limits<double>::infinity();
+  opposite(1, 1) = -std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(all_finite(opposite));
+  // Entries near the largest double overflow the sum: counted as not finite (documented).
+  EXPECT_FALSE(all_finite(Sym3::Constant(std::numeric_limits<double>::max())));
 }
