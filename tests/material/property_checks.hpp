@@ -4,15 +4,29 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <ostream>
 #include <random>
 
 #include "material/sanisand.hpp"
 #include "random_states.hpp"
 
 namespace liquefy::material::testing {
+inline constexpr double kNoRotationBound = std::numeric_limits<double>::infinity();
+
 struct RobustnessTally {
   int ok = 0, unreliable = 0, failed = 0;
 };
+/// The tally of the cases that did not fail, for an assertion's message.
+inline std::ostream& operator<<(std::ostream& out, const RobustnessTally& tally) {
+  return out << "ok " << tally.ok << " unreliable " << tally.unreliable;
+}
+
+/// The coarse rule the robustness contract is checked under for every kernel: sub-increments of
+/// a tenth of p's worth of trial stress, no rotation bound.
+inline IntegrationOptions coarse_options(PlasticKernel kernel) {
+  return {.substep_tolerance = 0.1, .rotation_tolerance = kNoRotationBound, .kernel = kernel};
+}
 
 /// Random states and increments up to `max_strain` per component: every result is finite,
 /// has p > 0, satisfies f ≤ ε_f p, or is a failure that returned the start state.

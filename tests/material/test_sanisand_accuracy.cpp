@@ -597,41 +597,44 @@ TEST(SanisandAccuracy, LaggedPredictorKeepsTheMidpointKernelSecondOrder) {
 }
 
 namespace {
-/// The reference cyclic DSS of the benchmark (Ottawa F-65, CSR 0.174), first 6000 increments:
-/// p and τ every 50.
-std::vector<double> dss_path(const IntegrationOptions& options) {
-  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
-  SanisandState state =
+/// The reference cyclic DSS of the benchmark (Ottawa F-65, CSR 0.174): its parameters and start.
+struct DssSample {
+  SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
+  SanisandState start =
       sanisand_initial_state(params, tensor::from_components(51e3, 51e3, 102e3, 0, 0, 0), 0.5836);
-  std::vector<double> path;
-  double direction = 1.0;
-  for (int i = 0; i < 6000; ++i) {
-    const auto result = update(
-        params, state, tensor::from_components(0, 0, 0, 0, 0, 0.5 * direction * 1e-5), options);
-    EXPECT_EQ(result.info.status, Status::ok);
-    state = result.state;
-    if (i % 50 == 0) {
-      path.push_back(tensor::mean(state.stress));
-      path.push_back(state.stress(0, 2));
-    }
-    if (direction * state.stress(0, 2) >= 0.174 * 102e3) direction = -direction;
-  }
-  return path;
+};
+
+/// p and τ of `state` appended to `path` every 50 increments.
+void sample_dss(std::size_t increment, const SanisandState& state, std::vector<double>& path) {
+  if (increment % 50 != 0) return;
+  path.push_back(tensor::mean(state.stress));
+  path.push_back(state.stress(0, 2));
 }
 
-/// The strain increments of the closed-loop DSS of dss_path under `options` (first 6000).
-std::vector<Sym3> dss_increments(const IntegrationOptions& options) {
-  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
-  SanisandState state =
-      sanisand_initial_state(params, tensor::from_components(51e3, 51e3, 102e3, 0, 0, 0), 0.5836);
+/// The closed-loop DSS under `options`, first 6000 increments: its strain increments and p and
+/// τ every 50.
+struct ClosedLoopDss {
   std::vector<Sym3> increments;
+  std::vector<double> path;
+};
+ClosedLoopDss closed_loop_dss(const IntegrationOptions& options) {
+  const DssSample sample;
+  SanisandState state = sample.start;
+  ClosedLoopDss run;
   double direction = 1.0;
-  for (int i = 0; i < 6000; ++i) {
-    increments.push_back(tensor::from_components(0, 0, 0, 0, 0, 0.5 * direction * 1e-5));
-    state = update(params, state, increments.back(), options).state;
+  for (std::size_t i = 0; i < 6000; ++i) {
+    run.increments.push_back(tensor::from_components(0, 0, 0, 0, 0, 0.5 * direction * 1e-5));
+    const auto result = update(sample.params, state, run.increments.back(), options);
+    EXPECT_EQ(result.info.status, Status::ok);
+    state = result.state;
+    sample_dss(i, state, run.path);
     if (direction * state.stress(0, 2) >= 0.174 * 102e3) direction = -direction;
   }
-  return increments;
+  return run;
+}
+
+std::vector<double> dss_path(const IntegrationOptions& options) {
+  return closed_loop_dss(options).path;
 }
 
 /// p and τ every 50 increments of `increments` replayed open-loop under `options`: the same
@@ -639,18 +642,14 @@ std::vector<Sym3> dss_increments(const IntegrationOptions& options) {
 /// closed-loop path's reversals include near-ties of ≈ 1 Pa, docs/material.md).
 std::vector<double> dss_replay(const std::vector<Sym3>& increments,
                                const IntegrationOptions& options) {
-  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
-  SanisandState state =
-      sanisand_initial_state(params, tensor::from_components(51e3, 51e3, 102e3, 0, 0, 0), 0.5836);
+  const DssSample sample;
+  SanisandState state = sample.start;
   std::vector<double> path;
   for (std::size_t i = 0; i < increments.size(); ++i) {
-    const auto result = update(params, state, increments[i], options);
+    const auto result = update(sample.params, state, increments[i], options);
     EXPECT_EQ(result.info.status, Status::ok);
     state = result.state;
-    if (i % 50 == 0) {
-      path.push_back(tensor::mean(state.stress));
-      path.push_back(state.stress(0, 2));
-    }
+    sample_dss(i, state, path);
   }
   return path;
 }
@@ -694,14 +693,17 @@ TEST(SanisandAccuracy, MidpointKernelConvergesToTheSameDssPath) {
 // strain history (open loop: the closed loop's reversal near-ties would make that a coin toss).
 TEST(SanisandAccuracy, RelaxedKernelConvergesToTheSameDssPath) {
   const IntegrationOptions accurate = cutting_plane(1e-4);
-  const std::vector<double> limit = dss_path(accurate);
+  // The accurate run's own increments replayed under its own options are its path, bit for bit:
+  // one run gives the closed-loop limit, the history and the open-loop reference.
+  const ClosedLoopDss accurate_run = closed_loop_dss(accurate);
+  const std::vector<double>& limit = accurate_run.path;
   IntegrationOptions relaxed_fine = kMidpoint3e3;
   relaxed_fine.substep_tolerance = 1e-4;
   relaxed_fine.kernel = PlasticKernel::relaxed_midpoint;
   const IntegrationOptions& relaxed = kDefault;
   const double same_limit = largest_difference(dss_path(relaxed_fine), limit) / 102e3;
-  const std::vector<Sym3> history = dss_increments(accurate);
-  const std::vector<double> accurate_replay = dss_replay(history, accurate);
+  const std::vector<Sym3>& history = accurate_run.increments;
+  const std::vector<double>& accurate_replay = accurate_run.path;
   const double relaxed_error =
       largest_difference(dss_replay(history, relaxed), accurate_replay) / 102e3;
   const double former_error =

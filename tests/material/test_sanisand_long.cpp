@@ -12,18 +12,11 @@ using namespace liquefy;
 using namespace liquefy::material;
 using namespace liquefy::material::testing;
 
-namespace {
-/// Option sets that predate the rotation bound name its absence.
-constexpr double kNoRotationBound = std::numeric_limits<double>::infinity();
-}  // namespace
-
 TEST(LongSanisandProperties, RandomStatesAndIncrementsMillion) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
-  const RobustnessTally tally = check_robustness(params, 1000000, 1e-2, 99,
-                                                 {.substep_tolerance = 0.1,
-                                                  .rotation_tolerance = kNoRotationBound,
-                                                  .kernel = PlasticKernel::cutting_plane});
-  EXPECT_LT(tally.failed, 1000) << "ok " << tally.ok << " unreliable " << tally.unreliable;
+  const RobustnessTally tally =
+      check_robustness(params, 1000000, 1e-2, 99, coarse_options(PlasticKernel::cutting_plane));
+  EXPECT_LT(tally.failed, 1000) << tally;
 }
 
 TEST(LongSanisandProperties, ObjectiveUnderRandomRotations200k) {
@@ -34,9 +27,7 @@ TEST(LongSanisandProperties, ObjectiveUnderRandomRotations200k) {
 // sub-increment, and the midpoint kernel").
 TEST(LongSanisandProperties, MidpointKernelRandomStatesAndIncrementsMillion) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
-  const RobustnessTally tally = check_robustness(params, 1000000, 1e-2, 99,
-                                                 {.substep_tolerance = 0.1,
-                                                  .rotation_tolerance = kNoRotationBound,
-                                                  .kernel = PlasticKernel::midpoint});
-  EXPECT_LT(tally.failed, 1000) << "ok " << tally.ok << " unreliable " << tally.unreliable;
+  const RobustnessTally tally =
+      check_robustness(params, 1000000, 1e-2, 99, coarse_options(PlasticKernel::midpoint));
+  EXPECT_LT(tally.failed, 1000) << tally;
 }

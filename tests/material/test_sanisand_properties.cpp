@@ -15,35 +15,27 @@ using namespace liquefy;
 using namespace liquefy::material;
 using namespace liquefy::material::testing;
 
-namespace {
-/// Option sets that predate the rotation bound name its absence.
-constexpr double kNoRotationBound = std::numeric_limits<double>::infinity();
-}  // namespace
-
 // Increments up to 1 % need ~10^4 sub-increments each at ε_s = 1e-3, so the 10^4-case run
 // uses ε_s = 0.1 (the integrator's halving and fall-backs are what is exercised) and a few
 // hundred cases run with the default options.
 TEST(SanisandProperties, RandomStatesAndIncrementsStayFiniteAndAdmissible) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
-  const RobustnessTally tally = check_robustness(params, 10000, 1e-2, 20261213,
-                                                 {.substep_tolerance = 0.1,
-                                                  .rotation_tolerance = kNoRotationBound,
-                                                  .kernel = PlasticKernel::cutting_plane});
-  EXPECT_LE(tally.failed, 10) << "ok " << tally.ok << " unreliable " << tally.unreliable;
+  const RobustnessTally tally =
+      check_robustness(params, 10000, 1e-2, 20261213, coarse_options(PlasticKernel::cutting_plane));
+  EXPECT_LE(tally.failed, 10) << tally;
 }
 
 TEST(SanisandProperties, RandomOnePercentIncrementsWithDefaultOptions) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
   const RobustnessTally tally = check_robustness(params, 200, 1e-2, 5);
-  EXPECT_EQ(tally.failed, 0) << "ok " << tally.ok << " unreliable " << tally.unreliable;
+  EXPECT_EQ(tally.failed, 0) << tally;
   // The former default (cutting plane, ε_s 1e-3, floor 0.03 p_at) keeps its guard.
   const RobustnessTally cutting_plane = check_robustness(params, 200, 1e-2, 5,
                                                          {.substep_tolerance = 1e-3,
                                                           .substep_floor_ratio = 0.03,
                                                           .rotation_tolerance = kNoRotationBound,
                                                           .kernel = PlasticKernel::cutting_plane});
-  EXPECT_EQ(cutting_plane.failed, 0)
-      << "ok " << cutting_plane.ok << " unreliable " << cutting_plane.unreliable;
+  EXPECT_EQ(cutting_plane.failed, 0) << cutting_plane;
 }
 
 TEST(SanisandProperties, WithoutSubsteppingFailuresAreReportedNotHidden) {
@@ -52,7 +44,7 @@ TEST(SanisandProperties, WithoutSubsteppingFailuresAreReportedNotHidden) {
       check_robustness(params, 2000, 1e-2, 17,
                        {.substep_tolerance = std::numeric_limits<double>::infinity(),
                         .kernel = PlasticKernel::cutting_plane});
-  EXPECT_LT(tally.failed, 20) << "ok " << tally.ok << " unreliable " << tally.unreliable;
+  EXPECT_LT(tally.failed, 20) << tally;
 }
 
 TEST(SanisandProperties, SmallRandomIncrementsNeverFail) {
@@ -77,16 +69,14 @@ TEST(SanisandProperties, ObjectiveUnderRandomRotations) {
 // meets the large rotations at which it hands the sub-increment back to the cutting plane).
 TEST(SanisandProperties, MidpointKernelRandomStatesAndIncrements) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
-  const RobustnessTally coarse = check_robustness(params, 5000, 1e-2, 20261214,
-                                                  {.substep_tolerance = 0.1,
-                                                   .rotation_tolerance = kNoRotationBound,
-                                                   .kernel = PlasticKernel::midpoint});
-  EXPECT_LE(coarse.failed, 5) << "ok " << coarse.ok << " unreliable " << coarse.unreliable;
+  const RobustnessTally coarse =
+      check_robustness(params, 5000, 1e-2, 20261214, coarse_options(PlasticKernel::midpoint));
+  EXPECT_LE(coarse.failed, 5) << coarse;
   const RobustnessTally small = check_robustness(sanisand_from_table("toyoura-dm04"), 5000, 1e-4, 8,
                                                  {.substep_tolerance = 3e-3,
                                                   .rotation_tolerance = kNoRotationBound,
                                                   .kernel = PlasticKernel::midpoint});
-  EXPECT_EQ(small.failed, 0) << "ok " << small.ok << " unreliable " << small.unreliable;
+  EXPECT_EQ(small.failed, 0) << small;
 }
 
 // The relaxed-direction midpoint kernel under the same contract, with coarse sub-increments
@@ -95,15 +85,13 @@ TEST(SanisandProperties, MidpointKernelRandomStatesAndIncrements) {
 TEST(SanisandProperties, RelaxedKernelRandomStatesAndIncrements) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
   const RobustnessTally coarse = check_robustness(params, 5000, 1e-2, 20261215,
-                                                  {.substep_tolerance = 0.1,
-                                                   .rotation_tolerance = kNoRotationBound,
-                                                   .kernel = PlasticKernel::relaxed_midpoint});
-  EXPECT_LE(coarse.failed, 5) << "ok " << coarse.ok << " unreliable " << coarse.unreliable;
+                                                  coarse_options(PlasticKernel::relaxed_midpoint));
+  EXPECT_LE(coarse.failed, 5) << coarse;
   const RobustnessTally small = check_robustness(sanisand_from_table("toyoura-dm04"), 5000, 1e-4, 9,
                                                  {.substep_tolerance = 2e-2,
                                                   .rotation_tolerance = 0.3,
                                                   .kernel = PlasticKernel::relaxed_midpoint});
-  EXPECT_EQ(small.failed, 0) << "ok " << small.ok << " unreliable " << small.unreliable;
+  EXPECT_EQ(small.failed, 0) << small;
 }
 
 // The lagged predictor under the same contract, at the default's rule and with coarse
@@ -112,21 +100,19 @@ TEST(SanisandProperties, RelaxedKernelRandomStatesAndIncrements) {
 TEST(SanisandProperties, LaggedPredictorRandomStatesAndIncrements) {
   // The reference model: the option leaves Sf models on the cutting-plane predictor.
   const SanisandParams reference = sanisand_from_table("ottawa-f65", {}, {.sf = false});
-  IntegrationOptions coarse_options{.substep_tolerance = 0.1,
-                                    .rotation_tolerance = kNoRotationBound,
-                                    .kernel = PlasticKernel::midpoint};
-  coarse_options.lagged_predictor = true;
-  const RobustnessTally coarse = check_robustness(reference, 5000, 1e-2, 20261214, coarse_options);
-  EXPECT_LE(coarse.failed, 5) << "ok " << coarse.ok << " unreliable " << coarse.unreliable;
+  IntegrationOptions coarse_lagged = coarse_options(PlasticKernel::midpoint);
+  coarse_lagged.lagged_predictor = true;
+  const RobustnessTally coarse = check_robustness(reference, 5000, 1e-2, 20261214, coarse_lagged);
+  EXPECT_LE(coarse.failed, 5) << coarse;
   // The midpoint kernel's rule (the option acts on that kernel only).
   IntegrationOptions default_options{
       .substep_tolerance = 1e-2, .rotation_tolerance = 0.04, .kernel = PlasticKernel::midpoint};
   default_options.lagged_predictor = true;
   const RobustnessTally small =
       check_robustness(sanisand_from_table("toyoura-dm04"), 2000, 1e-4, 8, default_options);
-  EXPECT_EQ(small.failed, 0) << "ok " << small.ok << " unreliable " << small.unreliable;
+  EXPECT_EQ(small.failed, 0) << small;
   const RobustnessTally medium = check_robustness(reference, 300, 1e-3, 31, default_options);
-  EXPECT_EQ(medium.failed, 0) << "ok " << medium.ok << " unreliable " << medium.unreliable;
+  EXPECT_EQ(medium.failed, 0) << medium;
 }
 
 // With Sf on the option changes nothing: the Sf DSS through liquefaction (p down to a few kPa,
