@@ -29,6 +29,7 @@ void run_continuum(liquefy::app::RunContext& ctx) {
     warnings.insert(warnings.end(), m.spec.warnings.begin(), m.spec.warnings.end());
   }
   summary["warnings"] = warnings;
+  ctx.warnings.insert(ctx.warnings.end(), warnings.begin(), warnings.end());
   ctx.manifest.extra_json = summary.dump();
 }
 
@@ -37,6 +38,7 @@ const liquefy::app::Registrar registrar{liquefy::app::CaseCommand{
     .description =
         "continuum: explicit coupled dynamic finite differences (columns, slopes, LEAP-UCD-2017)",
     .result_type = "continuum",
-    .run = run_continuum}};
+    .run = run_continuum,
+    .example_override = "gravity=9.81"}};
 
 }  // namespace

@@ -17,6 +17,38 @@ namespace {
 
 using namespace liquefy;
 
+/// "initial liquefaction at N = 5.5, γ_SA = 3 % at N = 8, final r_u = 0.99" for the last
+/// cyclic stage (or the last stage): what an engineer reads first.
+std::string headline(const lab::LabCase& lab_case, const lab::TestResult& result) {
+  if (result.stages.empty()) return {};
+  std::size_t k = result.stages.size() - 1;
+  for (std::size_t i = 0; i < result.stages.size() && i < lab_case.test.stages.size(); ++i) {
+    if (lab_case.test.stages[i].cyclic()) k = i;
+  }
+  const lab::StageMetrics& m = result.stages[k];
+  const bool cyclic = k < lab_case.test.stages.size() && lab_case.test.stages[k].cyclic();
+  std::vector<std::string> parts;
+  if (cyclic) {
+    parts.push_back(m.cycles_to_liquefaction
+                        ? fmt::format("initial liquefaction at N = {:g}", *m.cycles_to_liquefaction)
+                        : fmt::format("no initial liquefaction in N = {:g}", 0.5 * m.half_cycles));
+    const auto& criteria = lab_case.test.stages[k].metrics.amplitude_criteria;
+    for (std::size_t i = 0; i < criteria.size() && i < m.cycles_to_amplitude.size(); ++i) {
+      if (std::abs(criteria[i] - 0.03) > 1e-12) continue;
+      const char* name =
+          lab_case.test.stages[k].type == lab::StageType::triaxial ? "ε_a,SA" : "γ_SA";
+      parts.push_back(m.cycles_to_amplitude[i]
+                          ? fmt::format("{} = 3 % at N = {:g}", name, *m.cycles_to_amplitude[i])
+                          : fmt::format("{} < 3 %", name));
+    }
+  }
+  parts.push_back(fmt::format("final r_u = {:.3g}", m.final_ru));
+  parts.push_back(fmt::format("p′ = {:.4g} kPa", m.min_p * 1e-3));
+  std::string text;
+  for (const auto& p : parts) text += (text.empty() ? "" : ", ") + p;
+  return text;
+}
+
 void run_single(app::RunContext& ctx, const lab::LabCase& lab_case) {
   ProgressOptions options;
   options.quiet = ctx.quiet;
@@ -25,7 +57,9 @@ void run_single(app::RunContext& ctx, const lab::LabCase& lab_case) {
   hooks.on_progress = [&](double fraction) { progress.update(100.0 * fraction); };
   hooks.cancelled = [] { return cancel::requested(); };
   const lab::RunOutput output = lab::run_case(lab_case, ctx.out_dir, hooks);
-  progress.finish(output.result.cancelled ? "interrupted" : "done");
+  const std::string summary_line = headline(lab_case, output.result);
+  progress.finish((output.result.cancelled ? "interrupted" : "done") +
+                  (summary_line.empty() ? "" : ": " + summary_line));
   ctx.quantities.insert(output.quantities.begin(), output.quantities.end());
   nlohmann::json summary;
   summary["model"] = lab_case.model_label;
@@ -87,10 +121,15 @@ void run_sweep(app::RunContext& ctx, const std::vector<lab::SweepAxis>& axes) {
     summary["members"].push_back({{"folder", member.folder},
                                   {"overrides", member.overrides},
                                   {"model", member.model_label},
-                                  {"status", member.done        ? "ok"
-                                             : member.cancelled ? "interrupted"
-                                                                : "failed"},
+                                  {"status", member.status()},
                                   {"error", member.error}});
+    // What only this member warns of (its swept value), named by its folder.
+    const auto& own = ctx.case_file.warnings();
+    for (const auto& w : member.warnings) {
+      if (std::find(own.begin(), own.end(), w) == own.end()) {
+        ctx.warnings.push_back(fmt::format("{}: {}", member.folder, w));
+      }
+    }
     if (!member.error.empty()) failures += fmt::format("\n  {}: {}", member.folder, member.error);
   }
   add_sweep_aggregates(members, ctx.quantities);
@@ -104,13 +143,37 @@ void run_sweep(app::RunContext& ctx, const std::vector<lab::SweepAxis>& axes) {
   }
 }
 
-void run_lab(app::RunContext& ctx) {
-  auto root = ctx.case_file.root();
-  const lab::LabCase lab_case = lab::read_lab_case(root);
+/// The case read and validated; the lab's own warnings (material parameters outside their
+/// typical range, a void ratio outside [e_min, e_max]) join the case file's (run.json).
+lab::LabCase read_checked(io::CaseFile& file) {
+  auto root = file.root();
+  lab::LabCase lab_case = lab::read_lab_case(root);
   root.finish();
-  for (const auto& warning : lab_case.warnings) {
-    if (!ctx.quiet) fmt::print(stderr, "warning: {}\n", warning);
+  for (const auto& warning : lab_case.warnings) file.add_warning(warning);
+  return lab_case;
+}
+
+std::optional<std::vector<std::string>> lab_quantities(io::CaseFile& file) {
+  const lab::LabCase lab_case = read_checked(file);
+  const auto axes = lab::read_sweep(file);
+  if (axes.empty()) return lab::quantity_names(lab_case);
+  const auto members = lab::read_sweep_members(file, axes);
+  std::vector<std::string> names{"members"};
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    for (const auto& name : lab::quantity_names(members[i].lab_case)) {
+      names.push_back(fmt::format("member.{}.{}", i, name));
+    }
   }
+  for (const auto& name : lab::quantity_names(members.front().lab_case)) {
+    for (const char* aggregate : {"min", "max", "spread", "last_change"}) {
+      names.push_back(fmt::format("sweep.{}.{}", aggregate, name));
+    }
+  }
+  return names;
+}
+
+void run_lab(app::RunContext& ctx) {
+  const lab::LabCase lab_case = read_checked(ctx.case_file);
   const auto axes = lab::read_sweep(ctx.case_file);
   if (axes.empty()) {
     run_single(ctx, lab_case);
@@ -120,8 +183,13 @@ void run_lab(app::RunContext& ctx) {
 }
 
 const app::Registrar registrar{app::CaseCommand{
-    "lab",
-    "Element tests (triaxial, simple shear, torsional, re-consolidation, mixed control) and sweeps",
-    "lab", run_lab}};
+    .name = "lab",
+    .description =
+        "Element tests (triaxial, simple shear, torsional, re-consolidation, mixed control) and "
+        "sweeps",
+    .result_type = "lab",
+    .run = run_lab,
+    .read_case = lab_quantities,
+    .example_override = "stage.0.csr=0.15"}};
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,13 +31,17 @@ struct RunContext {
   /// the case's [[check]] entries refer to. A quantity that was not reached is simply absent
   /// (a check on it then fails with "not reached"), never a made-up number.
   std::map<std::string, double> quantities;
+  /// Warnings the handler found beyond the case file's own (e.g. of sweep members); they go
+  /// to run.json with the case file's.
+  std::vector<std::string> warnings;
 };
 
 /// `liquefy <name> CASE.toml [--set key=value]... [--out DIR] [--quiet]`
 ///
 /// The runner owns the case keys common to every command, reading them before the handler so
 /// the handler's own `root.finish()` accepts them:
-///   [reduced] set = ["stage.0.max_cycles=2", ...]   overrides applied by `liquefy verify --reduced`
+///   [reduced] set = ["stage.0.max_cycles=2", ...]   overrides applied by `liquefy verify
+///   --reduced`
 ///                                                  (how CI runs an example at reduced size)
 ///   [[check]] ...                                   evaluated after the handler from `quantities`
 ///                                                  and result CSVs; written to checks.json;
@@ -46,6 +51,14 @@ struct CaseCommand {
   std::string description;
   std::string result_type;  ///< default RunManifest::result_type (plots pick figures by it)
   std::function<void(RunContext&)> run;
+  /// Optional: reads and validates the whole case without computing anything, before the
+  /// output folder is touched, and returns the name of every scalar quantity the run can
+  /// report (a segment `<n>` stands for any index: "stage.0.gamma_sa.<n>"). A [[check]] on
+  /// a name outside the list is then an input error up front. nullopt: names not known in
+  /// advance (checks on absent quantities then read "not reached").
+  std::function<std::optional<std::vector<std::string>>(io::CaseFile&)> read_case;
+  /// A `--set` that is valid for this command's cases, shown in `--help`.
+  std::string example_override;
 };
 
 /// A command with its own options (presets, plot, verify...). `setup` adds options and a

@@ -1,9 +1,9 @@
 #include "app/runner.hpp"
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <ctime>
@@ -24,37 +24,87 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// Folders this run created, removed again (when still empty) if the case turns out to be
-/// unusable, so a rejected case leaves nothing behind.
-struct CreatedFolders {
-  std::vector<fs::path> created;  // outermost first
-  void remove_if_empty() {
-    for (auto it = created.rbegin(); it != created.rend(); ++it) {
-      std::error_code ec;
-      if (fs::is_empty(*it, ec) && !ec) fs::remove(*it, ec);
+Error output_error(const fs::path& dir, const std::string& message,
+                   const std::string& allowed = {}) {
+  return input_error(message,
+                     ErrorContext{.key = "--out", .value = dir.string(), .allowed = allowed});
+}
+
+/// Whether `dir` holds anything (hidden files included).
+bool has_entries(const fs::path& dir) {
+  std::error_code ec;
+  return fs::directory_iterator(dir, ec) != fs::directory_iterator();
+}
+
+/// The output folder of one run and how it came to be: created by this run (the folders
+/// `created`, outermost first) or found existing (empty, or emptied under --force). An
+/// input error then takes everything away again, so bad input never leaves a folder.
+struct OutputFolder {
+  fs::path dir;
+  std::vector<fs::path> created;
+  /// Everything inside `dir` is this run's: it was created, found empty or emptied.
+  bool owns_contents = false;
+
+  /// Removes what this run put there: the folders it created, or the contents of a folder
+  /// that existed before and held nothing else.
+  void discard() {
+    std::error_code ec;
+    if (!created.empty()) {
+      fs::remove_all(created.front(), ec);
+    } else if (owns_contents && fs::is_directory(dir, ec)) {
+      for (const auto& entry : fs::directory_iterator(dir, ec)) fs::remove_all(entry.path(), ec);
     }
     created.clear();
+    owns_contents = false;
+  }
+
+  /// Under --force: the earlier run's files go, now that the new case has been read.
+  void empty() {
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir, ec)) fs::remove_all(entry.path(), ec);
+    if (ec)
+      throw output_error(dir, fmt::format("cannot empty the output folder: {}", ec.message()));
+    if (has_entries(dir)) throw output_error(dir, "cannot empty the output folder");
+    owns_contents = true;
   }
 };
 
-Error output_error(const fs::path& dir, const std::string& message) {
-  return input_error(message, ErrorContext{.key = "--out", .value = dir.string()});
-}
-
 /// Creates `dir` (and parents) and proves it writable with a probe file. Input error naming
-/// the offending path when a parent is a regular file, creation is refused, or writing fails.
-CreatedFolders prepare_output_dir(const fs::path& dir) {
+/// the offending path when a parent is a regular file, creation is refused, writing fails,
+/// or the folder already holds files (another run's, which must not mix with this one's)
+/// and `force` is not given. Under `force` only a folder that is a liquefy run (has
+/// run.json) is emptied, and only later (empty_if_forced), once the case has been read.
+OutputFolder prepare_output_dir(const fs::path& dir, bool force) {
   std::error_code ec;
+  OutputFolder folder{.dir = dir};
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
     throw output_error(dir, "the output folder exists and is not a folder");
   }
-  CreatedFolders folders;
+  if (fs::is_directory(dir, ec)) {
+    folder.owns_contents = !has_entries(dir);
+    if (!folder.owns_contents) {
+      if (!force) {
+        throw output_error(
+            dir,
+            fs::exists(dir / "run.json", ec) ? "the output folder holds another run's results"
+                                             : "the output folder is not empty",
+            "a new or empty folder, or --force to empty a folder that holds an earlier run");
+      }
+      if (!fs::exists(dir / "run.json", ec)) {
+        throw output_error(dir,
+                           "the output folder is not empty and holds no run.json: --force "
+                           "empties only folders of earlier liquefy runs",
+                           "a new or empty folder");
+      }
+    }
+  }
   std::vector<fs::path> missing;
   for (fs::path p = fs::absolute(dir); !p.empty(); p = p.parent_path()) {
     if (fs::exists(p, ec)) {
       if (!fs::is_directory(p, ec)) {
         throw output_error(dir, fmt::format("cannot create the output folder: '{}' is a file, "
-                                            "not a folder", p.string()));
+                                            "not a folder",
+                                            p.string()));
       }
       break;
     }
@@ -63,10 +113,10 @@ CreatedFolders prepare_output_dir(const fs::path& dir) {
   }
   for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
     if (!fs::create_directory(*it, ec) && ec) {
-      folders.remove_if_empty();
+      folder.discard();
       throw output_error(dir, fmt::format("cannot create the output folder: {}", ec.message()));
     }
-    folders.created.push_back(*it);
+    folder.created.push_back(*it);
   }
   const fs::path probe = dir / fmt::format(".liquefy-write-test-{}", ::getpid());
   bool writable = false;
@@ -78,10 +128,10 @@ CreatedFolders prepare_output_dir(const fs::path& dir) {
   }
   fs::remove(probe, ec);
   if (!writable) {
-    folders.remove_if_empty();
+    folder.discard();
     throw output_error(dir, "the output folder is not writable");
   }
-  return folders;
+  return folder;
 }
 
 /// `[reduced] set = ["key=value", ...]` read straight from the TOML text: the validating
@@ -91,7 +141,8 @@ std::vector<std::string> reduced_overrides(const io::CaseFile& case_file) {
   try {
     table = toml::parse(case_file.toml_text(), case_file.file().string());
   } catch (const toml::parse_error& e) {
-    throw input_error(std::string(e.description()), ErrorContext{.file = case_file.file().string()});
+    throw input_error(std::string(e.description()),
+                      ErrorContext{.file = case_file.file().string()});
   }
   std::vector<std::string> overrides;
   const toml::node_view set = table["reduced"]["set"];
@@ -149,7 +200,8 @@ std::string timestamp_for_path(std::chrono::system_clock::time_point when) {
 }
 
 fs::path default_out_dir(const std::string& case_name, std::chrono::system_clock::time_point when) {
-  const fs::path base = fs::path("runs") / fmt::format("{}-{}", case_name, timestamp_for_path(when));
+  const fs::path base =
+      fs::path("runs") / fmt::format("{}-{}", case_name, timestamp_for_path(when));
   fs::path candidate = base;
   for (int n = 2; fs::exists(candidate); ++n) candidate = fmt::format("{}-{}", base.string(), n);
   return candidate;
@@ -191,16 +243,18 @@ const CaseCommand& command_for_case_file(const fs::path& case_file) {
     context.allowed = known;
     if (find_case_command(name) == nullptr) {
       throw input_error(fmt::format("no case command '{}' (named by the case's folder) and no "
-                                    "top-level `command = \"...\"` key", name), context);
+                                    "top-level `command = \"...\"` key",
+                                    name),
+                        context);
     }
   }
   const CaseCommand* command = find_case_command(name);
   if (command == nullptr) {
     context.allowed = known;
     const std::string hint = io::closest_match(name, names);
-    throw input_error(hint.empty() ? "unknown command"
-                                   : fmt::format("unknown command; did you mean '{}'?", hint),
-                      context);
+    throw input_error(
+        hint.empty() ? "unknown command" : fmt::format("unknown command; did you mean '{}'?", hint),
+        context);
   }
   return *command;
 }
@@ -220,7 +274,8 @@ void print_checks(std::ostream& out, const std::vector<io::CheckOutcome>& outcom
 }
 }  // namespace
 
-int report_current_exception(std::ostream& err, std::string* message) {
+int report_current_exception(std::ostream& err, std::string* message,
+                             const io::CaseFile* case_file) {
   std::string text;
   int code = kExitFailure;
   try {
@@ -228,12 +283,17 @@ int report_current_exception(std::ostream& err, std::string* message) {
   } catch (const Error& e) {
     text = e.what();
     code = exit_code(e.kind());
+    // A misspelt key often shows up first as some other complaint ("needs an ending rule"
+    // for `csrr`): the typo is the error to fix, so it is the one reported.
+    if (e.kind() == ErrorKind::input && case_file != nullptr) {
+      if (const auto typo = case_file->likely_typo()) text = typo->what();
+    }
   } catch (const std::bad_alloc&) {
     text = "out of memory";
   } catch (const std::exception& e) {
-    text = e.what();
+    text = fmt::format("internal error: {}", e.what());
   } catch (...) {
-    text = "unknown error (an exception that is not a std::exception)";
+    text = "internal error: an exception that is not a std::exception";
   }
   err << "error: " << text << '\n';
   if (message != nullptr) *message = text;
@@ -244,12 +304,22 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
                         std::ostream& out, std::ostream& err) {
   CaseRunOutcome outcome;
   const auto start = std::chrono::system_clock::now();
+  auto reject = [&](const io::CaseFile* file, OutputFolder* folder) {
+    outcome.exit_code = report_current_exception(err, &outcome.error_message, file);
+    outcome.status = io::RunStatus::failed;
+    if (folder != nullptr) folder->discard();
+    outcome.out_dir.clear();  // no run took place, so there is no results folder to point at
+    outcome.wall_seconds = seconds_between(start, std::chrono::system_clock::now());
+    return outcome;
+  };
 
-  // Phase 1: nothing may be left behind when the case or the output folder is unusable.
+  // Phase 1: read and validate everything; nothing may be left behind when the case or the
+  // output folder is unusable.
   std::optional<io::CaseFile> case_file;
   std::vector<std::string> overrides;
   std::vector<io::CheckSpec> checks;
-  CreatedFolders folders;
+  OutputFolder folder;
+  std::vector<std::string> warnings;
   try {
     std::error_code ec;
     if (!fs::is_regular_file(request.case_file, ec)) {
@@ -259,7 +329,7 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
     }
     const std::string case_name = request.case_file.stem().string();
     outcome.out_dir = request.out_dir.empty() ? default_out_dir(case_name, start) : request.out_dir;
-    folders = prepare_output_dir(outcome.out_dir);
+    folder = prepare_output_dir(outcome.out_dir, request.force);
 
     case_file.emplace(io::CaseFile::load(request.case_file, request.overrides));
     if (request.reduced) {
@@ -270,23 +340,27 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
       }
     }
     if (overrides.empty()) overrides = request.overrides;
+    case_file->on_warning([&err, &warnings, quiet = request.quiet](const std::string& text) {
+      warnings.push_back(text);
+      if (!quiet) err << "warning: " << text << '\n';
+    });
 
     io::TableReader root = case_file->root();
     const std::string declared = root.string("command", command.name);
     if (declared != command.name) {
-      throw input_error(fmt::format("this case is for `liquefy {}`, not `liquefy {}`", declared,
-                                    command.name),
-                        root.context("command"));
+      throw input_error(
+          fmt::format("this case is for `liquefy {}`, not `liquefy {}`", declared, command.name),
+          root.context("command"));
     }
     if (auto reduced = root.optional_table("reduced")) reduced->accept_all();
     checks = io::read_checks(root);
+    if (command.read_case) {
+      if (const auto names = command.read_case(*case_file))
+        io::check_quantities_exist(checks, *names);
+    }
+    if (!folder.owns_contents) folder.empty();  // --force: the earlier run goes now
   } catch (...) {
-    outcome.exit_code = report_current_exception(err, &outcome.error_message);
-    outcome.status = io::RunStatus::failed;
-    folders.remove_if_empty();
-    outcome.out_dir.clear();  // no run took place, so there is no results folder to point at
-    outcome.wall_seconds = seconds_between(start, std::chrono::system_clock::now());
-    return outcome;
+    return reject(case_file ? &*case_file : nullptr, &folder);
   }
 
   // Phase 2: the run exists; from here on run.json records how it ended.
@@ -305,19 +379,35 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
   bool handler_finished = false;
   try {
     manifest.resolved_case_json = case_file->resolved_json();
+    manifest.warnings = warnings;
     manifest.write(outcome.out_dir);
     io::write_file_atomically(outcome.out_dir / "case.toml", case_file->toml_text());
     cancel::install_signal_handler();
     command.run(context);
     handler_finished = true;
+  } catch (const Error& e) {
+    // A command without read_case reads its case in the handler: bad input found there is
+    // bad input like any other and leaves no folder. With read_case the case was read in
+    // full already, so an input error now is one the computation met (a CSR the material
+    // cannot reach): its partial results stay, with run.json "failed".
+    if (e.kind() == ErrorKind::input && !command.read_case && !cancel::requested()) {
+      return reject(&*case_file, &folder);
+    }
+    outcome.exit_code = report_current_exception(err, &outcome.error_message, &*case_file);
   } catch (...) {
-    outcome.exit_code = report_current_exception(err, &outcome.error_message);
+    outcome.exit_code = report_current_exception(err, &outcome.error_message, &*case_file);
   }
 
   if (cancel::requested()) {
     outcome.status = io::RunStatus::interrupted;
-    outcome.exit_code = kExitInterrupted;
-    if (outcome.error_message.empty()) outcome.error_message = "interrupted by a signal (Ctrl-C)";
+    if (handler_finished) {
+      outcome.exit_code = kExitInterrupted;
+      outcome.error_message = "interrupted by a signal (Ctrl-C)";
+    } else {
+      outcome.exit_code = kExitAbandoned;
+      outcome.error_message =
+          "interrupted, and the output could not be finalised: " + outcome.error_message;
+    }
   } else if (!handler_finished) {
     outcome.status = io::RunStatus::failed;
   } else {
@@ -349,18 +439,24 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
   manifest.status = outcome.status;
   manifest.error_message = outcome.error_message;
   manifest.end_time = std::chrono::system_clock::now();
+  manifest.warnings = warnings;
+  manifest.warnings.insert(manifest.warnings.end(), context.warnings.begin(),
+                           context.warnings.end());
   outcome.wall_seconds = seconds_between(start, manifest.end_time);
   try {
+    const cancel::Finalising finalising;
     manifest.resolved_case_json = case_file->resolved_json();
     manifest.write(outcome.out_dir);
   } catch (...) {
     const int code = report_current_exception(err, &outcome.error_message);
     if (outcome.exit_code == kExitOk) outcome.exit_code = code;
+    if (outcome.exit_code == kExitInterrupted) outcome.exit_code = kExitAbandoned;
   }
-  // Bad input gets its one message on stderr and nothing else.
-  if (!request.quiet && outcome.exit_code != kExitInputError) {
-    out << fmt::format("{}: {} in {:.2f} s, results in {}\n", command.name,
+  if (!request.quiet) {
+    const std::size_t n = manifest.warnings.size();
+    out << fmt::format("{}: {} in {:.2f} s{}, results in {}\n", command.name,
                        io::to_string(outcome.status), outcome.wall_seconds,
+                       n == 0 ? "" : fmt::format(", {} warning{} (run.json)", n, n == 1 ? "" : "s"),
                        outcome.out_dir.string());
   }
   return outcome;
@@ -374,7 +470,8 @@ std::vector<fs::path> expand_case_paths(const fs::path& path) {
   }
   std::vector<fs::path> files;
   for (const auto& entry : fs::recursive_directory_iterator(path)) {
-    if (entry.is_regular_file() && entry.path().extension() == ".toml") files.push_back(entry.path());
+    if (entry.is_regular_file() && entry.path().extension() == ".toml")
+      files.push_back(entry.path());
   }
   std::sort(files.begin(), files.end());
   return files;
@@ -407,13 +504,18 @@ VerifyResult verify_cases(const VerifyRequest& request, std::ostream& out, std::
     try {
       const CaseCommand& command = command_for_case_file(file);
       command_name = command.name;
-      const fs::path member = request.out_root / fmt::format(
-          "{}-{}", fs::absolute(file).parent_path().filename().string(), file.stem().string());
+      const fs::path member =
+          request.out_root / fmt::format("{}-{}",
+                                         fs::absolute(file).parent_path().filename().string(),
+                                         file.stem().string());
       // A folder left by an earlier verify must not lend its files to this run.
       std::error_code ec;
       if (fs::exists(member / "run.json", ec)) fs::remove_all(member, ec);
-      CaseRunRequest run{.case_file = file, .overrides = {}, .out_dir = member,
-                         .quiet = request.quiet, .reduced = request.reduced};
+      CaseRunRequest run{.case_file = file,
+                         .overrides = {},
+                         .out_dir = member,
+                         .quiet = request.quiet,
+                         .reduced = request.reduced};
       outcome = run_case(command, run, run_out, run_err);
     } catch (...) {
       outcome.exit_code = report_current_exception(run_err, &outcome.error_message);
@@ -421,10 +523,9 @@ VerifyResult verify_cases(const VerifyRequest& request, std::ostream& out, std::
     }
     const bool passed = outcome.exit_code == kExitOk;
     (passed ? result.passed : result.failed) += 1;
-    const std::string checks =
-        fmt::format("checks {} passed, {} failed{}", outcome.checks_passed, outcome.checks_failed,
-                    outcome.checks_skipped > 0 ? fmt::format(", {} skipped", outcome.checks_skipped)
-                                               : "");
+    const std::string checks = fmt::format(
+        "checks {} passed, {} failed{}", outcome.checks_passed, outcome.checks_failed,
+        outcome.checks_skipped > 0 ? fmt::format(", {} skipped", outcome.checks_skipped) : "");
     if (passed) {
       if (!request.quiet) {
         out << fmt::format("PASS  {}  [{}]  {:.2f} s  {}\n", shown, command_name,
@@ -443,7 +544,7 @@ VerifyResult verify_cases(const VerifyRequest& request, std::ostream& out, std::
     }
   }
   out << fmt::format("{} passed, {} failed\n", result.passed, result.failed);
-  result.exit_code = result.interrupted ? kExitInterrupted
+  result.exit_code = result.interrupted  ? kExitInterrupted
                      : result.failed > 0 ? kExitFailure
                                          : kExitOk;
   return result;
@@ -464,16 +565,22 @@ CLI::App* add_case_subcommand(CLI::App& app, const CaseCommand& command, int& ex
     std::vector<std::string> overrides;
     std::string out_dir;
     bool reduced = false;
+    bool force = false;
   };
   auto options = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(command.name, command.description);
   sub->add_option("case", options->case_file, "case file (TOML)")->required();
   sub->add_option("--set", options->overrides,
-                  "override a case key, e.g. --set material.e0=0.7 (repeatable)")
+                  command.example_override.empty()
+                      ? std::string("override a case key (repeatable)")
+                      : fmt::format("override a case key, e.g. --set {} (repeatable)",
+                                    command.example_override))
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
   sub->add_option("--out", options->out_dir, "output folder (default runs/<case>-<timestamp>)")
       ->type_name("DIR");
+  sub->add_flag("--force", options->force,
+                "reuse an --out folder that holds an earlier run (emptied first)");
   sub->add_flag("--reduced", options->reduced, "apply the case's [reduced] overrides (CI size)");
   sub->add_flag("--quiet,-q")->description("no progress or summary on stdout");
   sub->callback([sub, options, &command, &exit_code] {
@@ -481,7 +588,8 @@ CLI::App* add_case_subcommand(CLI::App& app, const CaseCommand& command, int& ex
                            .overrides = options->overrides,
                            .out_dir = options->out_dir,
                            .quiet = quiet_requested(*sub),
-                           .reduced = options->reduced};
+                           .reduced = options->reduced,
+                           .force = options->force};
     exit_code = run_case(command, request, std::cout, std::cerr).exit_code;
   });
   return sub;

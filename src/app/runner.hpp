@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "app/command.hpp"
+#include "core/cancel.hpp"
+#include "io/case_file.hpp"
 #include "io/run_manifest.hpp"
 
 namespace liquefy::app {
@@ -22,14 +24,19 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;       ///< numerical, I/O or internal error
 inline constexpr int kExitInputError = 2;    ///< bad case file, option or output folder
 inline constexpr int kExitChecksFailed = 3;  ///< the run completed but a [[check]] failed
-inline constexpr int kExitInterrupted = 130; ///< SIGINT / SIGTERM (128 + SIGINT, shell convention)
+/// Stopped by a repeated signal, or interrupted and then unable to finalise its output.
+inline constexpr int kExitAbandoned = cancel::kExitAbandoned;
+inline constexpr int kExitInterrupted = 130;  ///< SIGINT / SIGTERM (128 + SIGINT, shell convention)
 
 struct CaseRunRequest {
   std::filesystem::path case_file;
   std::vector<std::string> overrides;  ///< `--set key=value`, applied after [reduced] ones
   std::filesystem::path out_dir;       ///< empty: default_out_dir(case name, now)
   bool quiet = false;
-  bool reduced = false;                ///< apply the case's `[reduced] set = [...]` overrides
+  bool reduced = false;  ///< apply the case's `[reduced] set = [...]` overrides
+  /// Reuse an `out_dir` that holds an earlier run: emptied first. Without it such a folder
+  /// is refused (a new run must never mix with an old one's files).
+  bool force = false;
 };
 
 struct CaseRunOutcome {
@@ -62,8 +69,8 @@ std::string timestamp_for_path(std::chrono::system_clock::time_point when);
 const CaseCommand& command_for_case_file(const std::filesystem::path& case_file);
 const CaseCommand* find_case_command(const std::string& name);
 
-/// Adds `name CASE.toml [--set k=v]... [--out DIR] [--reduced] [--quiet]` to `app`; the
-/// callback stores the run's exit code in `exit_code`.
+/// Adds `name CASE.toml [--set k=v]... [--out DIR] [--force] [--reduced] [--quiet]` to
+/// `app`; the callback stores the run's exit code in `exit_code`.
 CLI::App* add_case_subcommand(CLI::App& app, const CaseCommand& command, int& exit_code);
 
 /// True when `--quiet` was given to `sub` or to any of its parents (the global flag).
@@ -93,6 +100,9 @@ std::vector<std::filesystem::path> expand_case_paths(const std::filesystem::path
 
 /// Maps the exception being handled (call inside a catch block) to a message on `err` and an
 /// exit code: liquefy::Error by kind, bad_alloc and anything else as 1.
-int report_current_exception(std::ostream& err, std::string* message = nullptr);
+/// An input error found while reading `case_file` is reported as the case's likely typo
+/// instead, when it has one (io::CaseFile::likely_typo). Other exceptions are internal errors.
+int report_current_exception(std::ostream& err, std::string* message = nullptr,
+                             const io::CaseFile* case_file = nullptr);
 
 }  // namespace liquefy::app

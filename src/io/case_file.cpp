@@ -3,12 +3,12 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 namespace liquefy::io {
 
@@ -18,18 +18,27 @@ using nlohmann::json;
 
 std::string type_name(const toml::node& node) {
   switch (node.type()) {
-    case toml::node_type::table: return "table";
+    case toml::node_type::table:
+      return "table";
     case toml::node_type::array:
       return node.as_array()->is_array_of_tables() && !node.as_array()->empty() ? "array of tables"
                                                                                 : "array";
-    case toml::node_type::string: return "string";
-    case toml::node_type::integer: return "integer";
-    case toml::node_type::floating_point: return "number";
-    case toml::node_type::boolean: return "boolean";
-    case toml::node_type::date: return "date";
-    case toml::node_type::time: return "time";
-    case toml::node_type::date_time: return "date-time";
-    case toml::node_type::none: break;
+    case toml::node_type::string:
+      return "string";
+    case toml::node_type::integer:
+      return "integer";
+    case toml::node_type::floating_point:
+      return "number";
+    case toml::node_type::boolean:
+      return "boolean";
+    case toml::node_type::date:
+      return "date";
+    case toml::node_type::time:
+      return "time";
+    case toml::node_type::date_time:
+      return "date-time";
+    case toml::node_type::none:
+      break;
   }
   return "nothing";
 }
@@ -56,6 +65,13 @@ std::string value_text(const toml::node& node) {
   return s;
 }
 
+/// JSON has no infinity: "inf" (a tolerance switched off) is kept as TOML spells it, not
+/// turned into null.
+json number_json(double x) {
+  if (std::isfinite(x)) return x;
+  return std::isnan(x) ? "nan" : x > 0 ? "inf" : "-inf";
+}
+
 json to_json(const toml::node& node) {
   if (const auto* t = node.as_table()) {
     json out = json::object();
@@ -68,15 +84,15 @@ json to_json(const toml::node& node) {
     return out;
   }
   if (const auto* v = node.as_integer()) return v->get();
-  if (const auto* v = node.as_floating_point()) return v->get();
+  if (const auto* v = node.as_floating_point()) return number_json(v->get());
   if (const auto* v = node.as_boolean()) return v->get();
   if (const auto* v = node.as_string()) return v->get();
   return value_text(node);  // dates and times: keep their TOML spelling
 }
 
 bool is_index(const std::string& segment) {
-  return !segment.empty() && std::all_of(segment.begin(), segment.end(),
-                                          [](char c) { return c >= '0' && c <= '9'; });
+  return !segment.empty() &&
+         std::all_of(segment.begin(), segment.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
 std::vector<std::string> split_dotted(const std::string& key) {
@@ -122,13 +138,17 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 }  // namespace
 
 bool Range::contains(double x) const {
-  if (std::isnan(x)) return false;
+  if (infinity_allowed && x == std::numeric_limits<double>::infinity()) return true;
+  if (!std::isfinite(x)) return false;
   if (min_open ? !(x > min) : !(x >= min)) return false;
   if (max_open ? !(x < max) : !(x <= max)) return false;
   return true;
 }
 
-std::string Range::describe() const { return describe_range(min, max, min_open, max_open); }
+std::string Range::describe() const {
+  const std::string finite = describe_range(min, max, min_open, max_open);
+  return infinity_allowed ? finite + ", or inf (off)" : finite;
+}
 
 std::string closest_match(const std::string& word, const std::vector<std::string>& candidates) {
   auto lower = [](std::string s) {
@@ -138,7 +158,8 @@ std::string closest_match(const std::string& word, const std::vector<std::string
   };
   const std::string w = lower(word);
   // Allow roughly one edit per three letters: "csrr" -> "csr", not "e0" -> "nu".
-  const std::size_t threshold = std::max<std::size_t>(1, std::min<std::size_t>(3, (w.size() + 2) / 3));
+  const std::size_t threshold =
+      std::max<std::size_t>(1, std::min<std::size_t>(3, (w.size() + 2) / 3));
   std::string best;
   std::size_t best_distance = threshold + 1;
   for (const auto& c : candidates) {
@@ -159,15 +180,74 @@ struct TableReader::Shared {
   /// Dotted key of each `--set` -> the override as typed, for messages.
   std::map<std::string, std::string> overrides;
   json resolved = json::object();
+  std::vector<std::string> warnings;
+  std::function<void(const std::string&)> warning_sink;
+  std::vector<std::string> read_order;  // dotted keys, first time asked
+
+  void add_warning(const std::string& text) {
+    if (std::find(warnings.begin(), warnings.end(), text) != warnings.end()) return;
+    warnings.push_back(text);
+    if (warning_sink) warning_sink(text);
+  }
 
   struct TableInfo {
     const toml::table* table = nullptr;
     std::vector<std::string> asked;  // in the order readers asked, for suggestions
+    std::vector<std::string> known;  // asked for with has() or declared: suggestions only
+    std::vector<std::string> declared;
+    bool has_declaration = false;
     std::vector<std::string> missing;
     std::vector<std::string> missing_allowed;
     bool accept_all = false;
+
+    bool was_asked(const std::string& key) const {
+      return std::find(asked.begin(), asked.end(), key) != asked.end();
+    }
+    /// What a misspelt key of this table is compared with.
+    std::vector<std::string> candidates() const {
+      std::vector<std::string> all = asked;
+      for (const auto& k : known) {
+        if (std::find(all.begin(), all.end(), k) == all.end()) all.push_back(k);
+      }
+      return all;
+    }
   };
   std::map<std::string, TableInfo> tables;  // by dotted path
+
+  /// The unknown-key error for `key` of the table at `path` (pointing at the key itself).
+  Error unknown_key_error(const std::string& path, const TableInfo& info, const std::string& key,
+                          const toml::node& value, const std::string& suggestion) const {
+    const std::string prefix = path.empty() ? "" : path + ".";
+    ErrorContext c = where(prefix + key, &value, info.table);
+    if (c.line > 0) {
+      for (const auto& [k, v] : *info.table) {
+        if (std::string(k.str()) == key && k.source().begin.line > 0) {
+          c.line = static_cast<int>(k.source().begin.line);
+          c.column = static_cast<int>(k.source().begin.column);
+        }
+      }
+    }
+    const bool table = value.is_table();
+    const bool array_of_tables =
+        value.is_array() && value.as_array()->is_array_of_tables() && !value.as_array()->empty();
+    std::string what = table             ? "unknown table"
+                       : array_of_tables ? "unknown array of tables"
+                                         : "unknown key";
+    if (table || array_of_tables) {
+      // A table is named the way it is written: [intial], [[stgae]].
+      c.key.clear();
+      c.value.clear();
+      what = fmt::format("{} {}{}{}", what, table ? "[" : "[[", prefix + key, table ? "]" : "]]");
+    }
+    const auto listed = !info.asked.empty() ? info.asked : info.declared;
+    if (!listed.empty()) c.allowed = "keys " + join(listed, ", ");
+    if (suggestion.empty()) return input_error(what, c);
+    return input_error(table ? fmt::format("{}; did you mean [{}{}]?", what, prefix, suggestion)
+                       : array_of_tables
+                           ? fmt::format("{}; did you mean [[{}{}]]?", what, prefix, suggestion)
+                           : fmt::format("{}; did you mean '{}'?", what, suggestion),
+                       c);
+  }
 
   void apply_override(const std::string& text);
 
@@ -234,7 +314,10 @@ std::string TableReader::full_key(const std::string& key) const {
 
 void TableReader::record(const std::string& key) {
   auto& asked = shared_->info(path_, table_).asked;
-  if (std::find(asked.begin(), asked.end(), key) == asked.end()) asked.push_back(key);
+  if (std::find(asked.begin(), asked.end(), key) == asked.end()) {
+    asked.push_back(key);
+    shared_->read_order.push_back(full_key(key));
+  }
 }
 
 const toml::node* TableReader::find(const std::string& key) {
@@ -242,7 +325,64 @@ const toml::node* TableReader::find(const std::string& key) {
   return table_->get(key);
 }
 
-bool TableReader::has(const std::string& key) const { return table_->contains(key); }
+bool TableReader::has(const std::string& key) const {
+  auto& known = shared_->info(path_, table_).known;
+  if (std::find(known.begin(), known.end(), key) == known.end()) known.push_back(key);
+  return table_->contains(key);
+}
+
+void TableReader::expect_keys(const std::vector<std::string>& keys) {
+  auto& i = shared_->info(path_, table_);
+  i.has_declaration = true;
+  for (const auto& k : keys) {
+    if (std::find(i.declared.begin(), i.declared.end(), k) == i.declared.end()) {
+      i.declared.push_back(k);
+    }
+    if (std::find(i.known.begin(), i.known.end(), k) == i.known.end()) i.known.push_back(k);
+  }
+  check_declared();
+}
+
+void TableReader::check_declared() const {
+  const auto& i = shared_->info(path_, table_);
+  if (!i.has_declaration || i.accept_all) return;
+  // Report the first unknown key in file order, as a reader would meet it.
+  const toml::key* first = nullptr;
+  const toml::node* first_value = nullptr;
+  for (const auto& [k, v] : *table_) {
+    const std::string key(k.str());
+    if (std::find(i.declared.begin(), i.declared.end(), key) != i.declared.end() ||
+        i.was_asked(key)) {
+      continue;
+    }
+    if (first == nullptr || k.source().begin.line < first->source().begin.line) {
+      first = &k;
+      first_value = &v;
+    }
+  }
+  if (first == nullptr) return;
+  const std::string key(first->str());
+  throw shared_->unknown_key_error(path_, i, key, *first_value, closest_match(key, i.candidates()));
+}
+
+Error TableReader::error(const std::string& key, const std::string& message,
+                         const std::string& allowed) const {
+  ErrorContext c = context(key);
+  if (!allowed.empty()) c.allowed = allowed;
+  return input_error(message, std::move(c));
+}
+
+void TableReader::warn(const std::string& key, const std::string& message) {
+  const Error e(ErrorKind::input, message, context(key));
+  shared_->add_warning(e.what());
+}
+
+void TableReader::warn_outside(const std::string& key, double value, const Range& usual,
+                               const std::string& why) {
+  if (usual.contains(value)) return;
+  warn(key, fmt::format("outside the usual range {}{}", usual.describe(),
+                        why.empty() ? "" : ": " + why));
+}
 
 ErrorContext TableReader::context(const std::string& key) const {
   return shared_->where(full_key(key), table_->get(key), table_);
@@ -261,7 +401,7 @@ double TableReader::real(const std::string& key, const Range& range) {
 
 double TableReader::real(const std::string& key, const Range& range, double default_value) {
   if (auto v = optional_real(key, range)) return *v;
-  shared_->resolved_at(path_)[key] = default_value;
+  shared_->resolved_at(path_)[key] = number_json(default_value);
   return default_value;
 }
 
@@ -281,7 +421,7 @@ std::optional<double> TableReader::optional_real(const std::string& key, const R
   if (!range.contains(x)) {
     auto c = context(key);
     c.allowed = range.describe();
-    throw input_error("value out of range", c);
+    throw input_error(std::isfinite(x) ? "value out of range" : "not a finite number", c);
   }
   return x;
 }
@@ -298,9 +438,9 @@ long long TableReader::integer(const std::string& key, long long min, long long 
   long long n = 0;
   if (const auto* v = node->as_integer()) {
     n = v->get();
-  } else if (const auto* f = node->as_floating_point();
-             f != nullptr && std::isfinite(f->get()) && std::floor(f->get()) == f->get() &&
-             std::abs(f->get()) < 9.0e15) {
+  } else if (const auto* f = node->as_floating_point(); f != nullptr && std::isfinite(f->get()) &&
+                                                        std::floor(f->get()) == f->get() &&
+                                                        std::abs(f->get()) < 9.0e15) {
     // 1e4 is a natural way to write a step count (and --set n=1e4 parses as a float).
     n = static_cast<long long>(f->get());
   } else {
@@ -386,10 +526,9 @@ std::string quoted_list(const std::vector<std::string>& items) {
 std::string TableReader::choice(const std::string& key, const std::vector<std::string>& allowed) {
   const toml::node* node = find(key);
   if (node == nullptr) {
-    auto& i = shared_->info(path_, table_);
-    i.missing.push_back(key);
-    i.missing_allowed.push_back("one of " + quoted_list(allowed));
-    return {};
+    auto c = shared_->where(full_key(key), nullptr, table_);
+    c.allowed = "one of " + quoted_list(allowed);
+    throw input_error("missing required key", c);
   }
   const auto* s = node->as_string();
   if (s == nullptr) {
@@ -402,8 +541,9 @@ std::string TableReader::choice(const std::string& key, const std::vector<std::s
   auto c = context(key);
   c.allowed = "one of " + quoted_list(allowed);
   const std::string suggestion = closest_match(value, allowed);
-  throw input_error(suggestion.empty() ? "unknown choice"
-                                       : fmt::format("unknown choice; did you mean \"{}\"?", suggestion),
+  throw input_error(suggestion.empty()
+                        ? "unknown choice"
+                        : fmt::format("unknown choice; did you mean \"{}\"?", suggestion),
                     c);
 }
 
@@ -452,7 +592,7 @@ std::vector<double> TableReader::reals(const std::string& key, const Range& rang
       c.key += fmt::format("[{}]", k);
       c.value = value_text(element);
       c.allowed = range.describe();
-      throw input_error("value out of range", c);
+      throw input_error(std::isfinite(x) ? "value out of range" : "not a finite number", c);
     }
     out.push_back(x);
   }
@@ -559,7 +699,9 @@ std::vector<TableReader> TableReader::tables(const std::string& key, bool requir
   return out;
 }
 
-void TableReader::accept_all() { shared_->info(path_, table_).accept_all = true; }
+void TableReader::accept_all() {
+  shared_->info(path_, table_).accept_all = true;
+}
 
 std::vector<std::string> TableReader::keys() const {
   struct Entry {
@@ -571,8 +713,8 @@ std::vector<std::string> TableReader::keys() const {
     const auto& pos = v.source().begin;
     // Keys added by --set have no position (or the override's own): they sort last.
     const bool from_override = shared_->override_for(full_key(std::string(k.str()))) != nullptr;
-    entries.push_back({std::string(k.str()), from_override || pos.line == 0 ? UINT32_MAX : pos.line,
-                       pos.column});
+    entries.push_back(
+        {std::string(k.str()), from_override || pos.line == 0 ? UINT32_MAX : pos.line, pos.column});
   }
   std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
     return a.line != b.line ? a.line < b.line : a.column < b.column;
@@ -588,20 +730,10 @@ void TableReader::finish() {
   for (const auto& [path, info] : shared_->tables) {
     const bool below = path_.empty() || path == path_ || path.starts_with(path_ + ".");
     if (!below || info.accept_all) continue;
-    const std::string prefix = path.empty() ? "" : path + ".";
     for (const auto& [k, v] : *info.table) {
       const std::string key(k.str());
-      if (std::find(info.asked.begin(), info.asked.end(), key) != info.asked.end()) continue;
-      ErrorContext c = shared_->where(prefix + key, &v, info.table);
-      if (c.line > 0 && k.source().begin.line > 0) {  // point at the unknown key, not its value
-        c.line = static_cast<int>(k.source().begin.line);
-        c.column = static_cast<int>(k.source().begin.column);
-      }
-      const std::string suggestion = closest_match(key, info.asked);
-      if (!info.asked.empty()) c.allowed = "keys " + join(info.asked, ", ");
-      throw input_error(suggestion.empty() ? "unknown key"
-                                           : fmt::format("unknown key; did you mean '{}'?", suggestion),
-                        c);
+      if (info.was_asked(key)) continue;
+      throw shared_->unknown_key_error(path, info, key, v, closest_match(key, info.candidates()));
     }
   }
   std::vector<std::string> missing;
@@ -615,7 +747,8 @@ void TableReader::finish() {
         first = shared_->where(prefix + info.missing[k], nullptr, info.table);
         first.allowed = info.missing_allowed[k];
       }
-      missing.push_back(fmt::format("'{}' ({})", prefix + info.missing[k], info.missing_allowed[k]));
+      missing.push_back(
+          fmt::format("'{}' ({})", prefix + info.missing[k], info.missing_allowed[k]));
     }
   }
   if (missing.size() == 1) throw input_error("missing required key", first);
@@ -668,7 +801,8 @@ CaseFile CaseFile::parse(const std::string& text, const std::string& name,
   return CaseFile(std::move(shared));
 }
 
-CaseFile CaseFile::load(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+CaseFile CaseFile::load(const std::filesystem::path& file,
+                        const std::vector<std::string>& overrides) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
     ErrorContext c;
@@ -688,13 +822,106 @@ CaseFile CaseFile::load(const std::filesystem::path& file, const std::vector<std
   return parse(text.str(), file.string(), overrides);
 }
 
-TableReader CaseFile::root() { return TableReader(shared_, &shared_->root, ""); }
+TableReader CaseFile::root() {
+  return TableReader(shared_, &shared_->root, "");
+}
 
-const std::filesystem::path& CaseFile::file() const { return shared_->file; }
+std::optional<Error> CaseFile::likely_typo() const {
+  std::optional<Error> best;
+  int best_line = 0, best_column = 0;
+  for (const auto& [path, info] : shared_->tables) {
+    if (info.accept_all || info.table == nullptr) continue;
+    // Compared only with keys a reader wanted and did not find: a legal key that simply has
+    // not been read yet (the reading stopped at the error) must not pass for a typo.
+    std::vector<std::string> absent;
+    for (const auto& k : info.candidates()) {
+      if (!info.table->contains(k)) absent.push_back(k);
+    }
+    for (const auto& [k, v] : *info.table) {
+      const std::string key(k.str());
+      if (info.was_asked(key)) continue;
+      const bool declared =
+          info.has_declaration &&
+          std::find(info.declared.begin(), info.declared.end(), key) != info.declared.end();
+      if (declared) continue;
+      // In a table that declares its keys, an undeclared key is an error for certain, and
+      // any known key may be what was meant.
+      const std::string suggestion =
+          closest_match(key, info.has_declaration ? info.candidates() : absent);
+      if (suggestion.empty() && !info.has_declaration) continue;
+      const int line = static_cast<int>(k.source().begin.line);
+      const int column = static_cast<int>(k.source().begin.column);
+      if (!best || line < best_line || (line == best_line && column < best_column)) {
+        best = shared_->unknown_key_error(path, info, key, v, suggestion);
+        best_line = line;
+        best_column = column;
+      }
+    }
+  }
+  return best;
+}
 
-std::string CaseFile::name() const { return shared_->file.stem().string(); }
+bool CaseFile::was_read(const std::string& dotted_key) const {
+  const auto& order = shared_->read_order;
+  return std::find(order.begin(), order.end(), dotted_key) != order.end();
+}
 
-std::string CaseFile::resolved_json() const { return shared_->resolved.dump(2); }
+bool CaseFile::is_known(const std::string& dotted_key) const {
+  if (was_read(dotted_key)) return true;
+  const auto dot = dotted_key.rfind('.');
+  const std::string path = dot == std::string::npos ? "" : dotted_key.substr(0, dot);
+  const std::string key = dot == std::string::npos ? dotted_key : dotted_key.substr(dot + 1);
+  const auto it = shared_->tables.find(path);
+  if (it == shared_->tables.end()) return false;
+  const auto& known = it->second.known;
+  return std::find(known.begin(), known.end(), key) != known.end();
+}
+
+std::vector<std::string> CaseFile::read_keys() const {
+  return shared_->read_order;
+}
+
+std::string CaseFile::suggest_read_key(const std::string& dotted_key) const {
+  const auto last = [](const std::string& k) {
+    const auto dot = k.rfind('.');
+    return dot == std::string::npos ? k : k.substr(dot + 1);
+  };
+  const std::string tail = last(dotted_key);
+  for (const auto& k : shared_->read_order) {
+    if (k != dotted_key && last(k) == tail) return k;
+  }
+  if (std::string s = closest_match(dotted_key, shared_->read_order); !s.empty()) return s;
+  std::vector<std::string> tails;
+  for (const auto& k : shared_->read_order) tails.push_back(last(k));
+  const std::string t = closest_match(tail, tails);
+  if (t.empty()) return {};
+  for (const auto& k : shared_->read_order) {
+    if (last(k) == t) return k;
+  }
+  return {};
+}
+
+const std::vector<std::string>& CaseFile::warnings() const {
+  return shared_->warnings;
+}
+
+void CaseFile::add_warning(const std::string& text) { shared_->add_warning(text); }
+
+void CaseFile::on_warning(std::function<void(const std::string&)> sink) {
+  shared_->warning_sink = std::move(sink);
+}
+
+const std::filesystem::path& CaseFile::file() const {
+  return shared_->file;
+}
+
+std::string CaseFile::name() const {
+  return shared_->file.stem().string();
+}
+
+std::string CaseFile::resolved_json() const {
+  return shared_->resolved.dump(2);
+}
 
 std::string CaseFile::toml_text() const {
   std::ostringstream out;
@@ -745,7 +972,8 @@ void TableReader::Shared::apply_override(const std::string& text) {
       if (!is_index(index_text)) {
         c.allowed = fmt::format("an index into [[{}]] ({} entries), e.g. {}.0.{}", walked,
                                 array->size(), walked, index_text);
-        throw input_error(fmt::format("'{}' is an array; address its elements by index", walked), c);
+        throw input_error(fmt::format("'{}' is an array; address its elements by index", walked),
+                          c);
       }
       const std::size_t index = std::stoul(index_text);
       if (index >= array->size()) {

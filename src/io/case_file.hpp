@@ -4,16 +4,27 @@
 // missing required keys together. Values read (including defaults) are recorded, so the
 // fully resolved case can be written to run.json.
 //
+// Typos come first: a table whose reader declares its keys up front (expect_keys) reports an
+// unknown key before any value of it is looked at, and CaseFile::likely_typo() finds, after
+// any other input error, an unread key one edit away from a key a reader looked for in vain
+// ("csrr" when "csr" was asked for and absent), which the runner reports instead.
+//
+// Every number is checked finite and inside its Range when read; values that are legal but
+// physically suspicious are reported with warn() and end up in the run's summary and run.json.
+//
 // Usage:
 //   io::CaseFile file = io::CaseFile::load("case.toml", {"material.x=5"});
 //   io::TableReader root = file.root();
 //   io::TableReader mat = root.table("material");          // required sub-table
+//   mat.expect_keys({"preset", "nu", "e0"});               // typos reported now
 //   double nu = mat.real("nu", io::Range::half_open(0, 0.5), 0.3);   // default 0.3
 //   std::string preset = mat.choice("preset", {"ottawa-f65", "toyoura"});
+//   if (nu > 0.45) mat.warn("nu", "nearly incompressible");
 //   mat.finish();  root.finish();                            // throws input errors
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -33,19 +44,34 @@ class node;
 namespace liquefy::io {
 
 /// Allowed interval of a number; open/closed bounds; printed in messages via describe().
+/// Only finite numbers are inside a Range (inf and nan are rejected by every read), unless
+/// or_infinite() admits +inf as a value that means "off" (a tolerance with no bound).
 struct Range {
   double min = -std::numeric_limits<double>::infinity();
   double max = std::numeric_limits<double>::infinity();
   bool min_open = false;
   bool max_open = false;
+  bool infinity_allowed = false;
+
+  /// This range plus +inf ("inf" in the file: no bound).
+  Range or_infinite() const {
+    Range r = *this;
+    r.infinity_allowed = true;
+    return r;
+  }
 
   static Range any() { return {}; }
   static Range positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
-  static Range non_negative() { return {0.0, std::numeric_limits<double>::infinity(), false, false}; }
+  static Range non_negative() {
+    return {0.0, std::numeric_limits<double>::infinity(), false, false};
+  }
   static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
   static Range open(double lo, double hi) { return {lo, hi, true, true}; }
   static Range half_open(double lo, double hi) { return {lo, hi, false, true}; }  ///< [lo, hi)
-  static Range at_least(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, false}; }
+  static Range at_least(double lo) {
+    return {lo, std::numeric_limits<double>::infinity(), false, false};
+  }
+  /// Finite and within the bounds.
   bool contains(double x) const;
   std::string describe() const;
 };
@@ -71,7 +97,8 @@ class TableReader {
 
   std::string string(const std::string& key);
   std::string string(const std::string& key, const std::string& default_value);
-  /// A string that must be one of `allowed` (unknown → error with "did you mean").
+  /// A string that must be one of `allowed` (unknown → error with "did you mean"). A missing
+  /// required choice throws at once (callers branch on it, so there is no safe placeholder).
   std::string choice(const std::string& key, const std::vector<std::string>& allowed);
   std::string choice(const std::string& key, const std::vector<std::string>& allowed,
                      const std::string& default_value);
@@ -87,7 +114,14 @@ class TableReader {
   /// Path relative to the case file's folder (absolute paths kept).
   std::filesystem::path path(const std::string& key);
 
+  /// Whether the key is present. The key becomes a "did you mean" candidate (a reader that
+  /// asks has("csr") knows the key), but is not thereby accepted by finish().
   bool has(const std::string& key) const;
+  /// Declares every key this table may hold, in any of its variants (sub-tables included).
+  /// Any other key present is an unknown-key error at once, with a "did you mean", before a
+  /// value of the table is read. finish() still rejects declared keys nobody read (a key
+  /// that belongs to another variant, e.g. `csr` in a triaxial stage).
+  void expect_keys(const std::vector<std::string>& keys);
   /// Required / optional sub-table.
   TableReader table(const std::string& key);
   std::optional<TableReader> optional_table(const std::string& key);
@@ -104,6 +138,19 @@ class TableReader {
   /// with a "did you mean" suggestion among the keys this reader asked for.
   void finish();
 
+  /// A legal but physically suspicious value: recorded (with file, line, key and value) in
+  /// CaseFile::warnings(), which the runner prints and writes to run.json. Repeats are kept once.
+  void warn(const std::string& key, const std::string& message);
+  /// Warns when `value` (already read from `key`) lies outside `usual`: "outside the usual
+  /// range [a, b]: <why>".
+  void warn_outside(const std::string& key, double value, const Range& usual,
+                    const std::string& why);
+
+  /// Input error at `key` of this table (file, line, column, value), for a reader's own
+  /// checks: `throw table.error("csr", "must be below ...", "(0, 1]")`.
+  Error error(const std::string& key, const std::string& message,
+              const std::string& allowed = {}) const;
+
   /// Dotted path of this table ("" for the root).
   const std::string& table_path() const { return path_; }
   /// Context (file, line, column, key) for a key of this table, for callers' own errors.
@@ -117,6 +164,8 @@ class TableReader {
   const toml::node* find(const std::string& key);
   std::string full_key(const std::string& key) const;
   void record(const std::string& key);
+  /// Throws the first key of this table outside expect_keys() (no-op when none declared).
+  void check_declared() const;
 
   std::shared_ptr<Shared> shared_;
   const toml::table* table_;
@@ -128,7 +177,8 @@ class CaseFile {
   /// Parses the file and applies `--set key=value` overrides (dotted keys; `stage.0.csr`
   /// addresses the first [[stage]]). Parse errors and bad overrides are input errors
   /// naming the file, line and column.
-  static CaseFile load(const std::filesystem::path& file, const std::vector<std::string>& overrides);
+  static CaseFile load(const std::filesystem::path& file,
+                       const std::vector<std::string>& overrides);
   /// Same from text (tests); `name` is used in messages.
   static CaseFile parse(const std::string& text, const std::string& name,
                         const std::vector<std::string>& overrides);
@@ -142,6 +192,30 @@ class CaseFile {
   std::string resolved_json() const;
   /// The case (with overrides applied) as TOML text, for copying next to results.
   std::string toml_text() const;
+
+  /// After an input error while reading: an unread key of an opened table that is one typo
+  /// away from a key a reader looked for and did not find ("csrr" for "csr", "[intial]" for
+  /// "[initial]"), as the unknown-key error to report instead; nullopt when there is none.
+  std::optional<Error> likely_typo() const;
+
+  /// Whether some reader asked for this dotted key ("stage.0.csr", "material.sf"), present
+  /// in the file or not (a default counts): what a sweep or an override may set.
+  bool was_read(const std::string& dotted_key) const;
+  /// Whether a reader knows this dotted key: read it, asked has() for it or declared it with
+  /// expect_keys (it may read it when present).
+  bool is_known(const std::string& dotted_key) const;
+  /// Every dotted key readers asked for, in reading order.
+  std::vector<std::string> read_keys() const;
+  /// The dotted key among read_keys() a misspelt or incomplete key most likely means: the
+  /// same last segment ("csr" -> "stage.0.csr"), else the closest spelling; "" when none.
+  std::string suggest_read_key(const std::string& dotted_key) const;
+
+  /// Warnings readers recorded with TableReader::warn, in order.
+  const std::vector<std::string>& warnings() const;
+  /// A warning already worded by its reader ("material.h0 = 9 is outside ..."); repeats kept once.
+  void add_warning(const std::string& text);
+  /// Called with each new warning as it is recorded (the runner prints them at once).
+  void on_warning(std::function<void(const std::string&)> sink);
 
  private:
   explicit CaseFile(std::shared_ptr<TableReader::Shared> shared);

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <string_view>
 
 #include "core/error.hpp"
 
@@ -60,6 +61,7 @@ CheckSpec read_one(TableReader& t) {
     return c;
   }
   c.quantity = t.string("quantity");
+  c.quantity_context = t.context("quantity");
   c.min = t.optional_real("min", Range::any());
   c.max = t.optional_real("max", Range::any());
   c.value = t.optional_real("value", Range::any());
@@ -315,6 +317,62 @@ std::vector<CheckSpec> read_checks(TableReader& root) {
     out.push_back(std::move(spec));
   }
   return out;
+}
+
+bool quantity_matches(const std::string& quantity, const std::string& name) {
+  std::size_t q = 0, n = 0;
+  while (q <= quantity.size() && n <= name.size()) {
+    const std::size_t q_end = std::min(quantity.find('.', q), quantity.size());
+    const std::size_t n_end = std::min(name.find('.', n), name.size());
+    const std::string_view qs(quantity.data() + q, q_end - q);
+    const std::string_view ns(name.data() + n, n_end - n);
+    const bool index = !qs.empty() && std::all_of(qs.begin(), qs.end(),
+                                                  [](char c) { return c >= '0' && c <= '9'; });
+    if (!(qs == ns || (ns == "<n>" && index))) return false;
+    const bool q_done = q_end == quantity.size();
+    const bool n_done = n_end == name.size();
+    if (q_done || n_done) return q_done && n_done;
+    q = q_end + 1;
+    n = n_end + 1;
+  }
+  return false;
+}
+
+void check_quantities_exist(const std::vector<CheckSpec>& checks,
+                            const std::vector<std::string>& names) {
+  for (const CheckSpec& c : checks) {
+    if (c.kind != CheckKind::scalar) continue;
+    const bool known = std::any_of(names.begin(), names.end(), [&](const std::string& name) {
+      return quantity_matches(c.quantity, name);
+    });
+    if (known) continue;
+    ErrorContext e = c.quantity_context;
+    // Listing several hundred names helps nobody: those of the same group ("stage.0.max.")
+    // when it has any, else all of them when they are few.
+    const std::string group = c.quantity.substr(0, c.quantity.rfind('.') + 1);
+    std::vector<std::string> shown;
+    for (const auto& name : names) {
+      if (!group.empty() && name.starts_with(group)) shown.push_back(name);
+    }
+    constexpr std::size_t kMaxListed = 40;
+    if (shown.empty() && names.size() <= kMaxListed) shown = names;
+    std::string allowed;
+    for (std::size_t i = 0; i < shown.size() && i < kMaxListed; ++i) {
+      allowed += (i > 0 ? ", " : "") + shown[i];
+    }
+    if (shown.size() > kMaxListed)
+      allowed += fmt::format(", ... ({} more)", shown.size() - kMaxListed);
+    if (shown.size() < names.size()) {
+      allowed += fmt::format("{}{} quantities in all (docs/results.md)",
+                             allowed.empty() ? "" : "; ", names.size());
+    }
+    e.allowed = allowed;
+    const std::string hint = closest_match(c.quantity, names);
+    throw input_error(hint.empty()
+                          ? "no such quantity for this case"
+                          : fmt::format("no such quantity for this case; did you mean '{}'?", hint),
+                      e);
+  }
 }
 
 std::vector<CheckOutcome> evaluate(const std::vector<CheckSpec>& checks,

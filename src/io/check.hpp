@@ -51,19 +51,29 @@ struct CheckSpec {
   std::string x, y;
   std::filesystem::path reference;
   std::optional<double> x_max;
+  /// Where `quantity` is written, for input errors found after reading.
+  ErrorContext quantity_context;
 };
 
 struct CheckOutcome {
   std::string name;
   bool passed = false;
-  bool skipped = false;  ///< full_only in a reduced run: neither passed nor failed
-  std::string detail;    ///< measured vs expected, or why it could not be evaluated
+  bool skipped = false;            ///< full_only in a reduced run: neither passed nor failed
+  std::string detail;              ///< measured vs expected, or why it could not be evaluated
   std::optional<double> measured;  ///< the quantity, or the curve's max relative deviation
 };
 
 /// Reads every [[check]] of `root` (marking them known to root.finish()); input errors name
 /// the check's key ("check.1.rel_tol"). Reference files must exist.
 std::vector<CheckSpec> read_checks(TableReader& root);
+
+/// Input error for the first scalar check whose quantity is none of `names` (the quantities
+/// the command can report; a segment `<n>` matches any index), with a "did you mean" and
+/// the available names.
+void check_quantities_exist(const std::vector<CheckSpec>& checks,
+                            const std::vector<std::string>& names);
+/// Whether `quantity` is one of `names` (`<n>` segments match any non-negative integer).
+bool quantity_matches(const std::string& quantity, const std::string& name);
 
 /// Evaluates each check; never throws for a run's own shortcomings (absent quantity, missing
 /// results file, too short a curve): those are failed outcomes with a detail.

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/cancel.hpp"
 #include "core/error.hpp"
 
 namespace liquefy::io {
@@ -67,17 +68,20 @@ CsvWriter::CsvWriter(std::filesystem::path final_path, std::vector<std::string> 
       columns_(std::move(columns)),
       flush_every_(flush_every_rows == 0 ? 1 : flush_every_rows) {
   if (columns_.empty()) {
-    throw Error(ErrorKind::internal, "CSV writer needs at least one column", {final_path_.string()});
+    throw Error(ErrorKind::internal, "CSV writer needs at least one column",
+                {final_path_.string()});
   }
   for (std::size_t i = 0; i < columns_.size(); ++i) {
     const std::string& name = columns_[i];
     // Readers split on commas and lines and look columns up by name.
     const bool malformed = name.empty() || name.find_first_of(",\n\r\"") != std::string::npos;
-    const bool repeated = std::find(columns_.begin(), columns_.begin() + static_cast<std::ptrdiff_t>(i),
-                                    name) != columns_.begin() + static_cast<std::ptrdiff_t>(i);
+    const bool repeated =
+        std::find(columns_.begin(), columns_.begin() + static_cast<std::ptrdiff_t>(i), name) !=
+        columns_.begin() + static_cast<std::ptrdiff_t>(i);
     if (malformed || repeated) {
       throw Error(ErrorKind::internal,
-                  fmt::format("CSV column name '{}' is {}", name, repeated ? "repeated" : "empty or has , \" or a newline"),
+                  fmt::format("CSV column name '{}' is {}", name,
+                              repeated ? "repeated" : "empty or has , \" or a newline"),
                   {final_path_.string()});
     }
   }
@@ -152,6 +156,7 @@ void CsvWriter::flush() {
 
 void CsvWriter::finalize() {
   if (file_ == nullptr) return;
+  const cancel::Finalising finalising;  // a repeated Ctrl-C must not leave the .partial name
   flush();
   const bool synced = ::fsync(::fileno(file_)) == 0;
   const bool closed = std::fclose(file_) == 0;
@@ -168,6 +173,7 @@ void CsvWriter::finalize() {
 }
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
+  const cancel::Finalising finalising;
   ensure_parent(path);
   std::filesystem::path temp = path;
   temp += fmt::format(".tmp{}", ::getpid());

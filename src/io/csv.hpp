@@ -12,6 +12,14 @@
 
 namespace liquefy::io {
 
+/// One column of a results file and what it holds, for the generated column lists of
+/// docs/results.md (`liquefy columns`). Names carry their unit: "p_kpa", "time_s", "eps_a"
+/// (dimensionless has none); compression is positive.
+struct ColumnDoc {
+  std::string name;
+  std::string description;
+};
+
 /// Column names carry their unit: "p_kpa", "time_s", "eps_a" (dimensionless has none).
 class CsvWriter {
  public:
@@ -24,7 +32,9 @@ class CsvWriter {
 
   /// One row; size must equal the number of columns (internal error otherwise).
   void row(std::span<const double> values);
-  void row(std::initializer_list<double> values) { row(std::span<const double>(values.begin(), values.size())); }
+  void row(std::initializer_list<double> values) {
+    row(std::span<const double>(values.begin(), values.size()));
+  }
   /// Flushes buffered rows to the partial file (also done every flush_every_rows).
   void flush();
   /// Flush, fsync, close and rename to the final path. Idempotent.

@@ -39,10 +39,14 @@ json embed(const std::string& text) {
 
 const char* to_string(RunStatus status) {
   switch (status) {
-    case RunStatus::running: return "running";
-    case RunStatus::ok: return "ok";
-    case RunStatus::failed: return "failed";
-    case RunStatus::interrupted: return "interrupted";
+    case RunStatus::running:
+      return "running";
+    case RunStatus::ok:
+      return "ok";
+    case RunStatus::failed:
+      return "failed";
+    case RunStatus::interrupted:
+      return "interrupted";
   }
   return "unknown";
 }
@@ -68,6 +72,7 @@ std::string RunManifest::to_json() const {
   j["wall_time_s"] = std::chrono::duration<double>(end - start_time).count();
   j["status"] = to_string(status);
   j["error"] = error_message;
+  j["warnings"] = warnings;
   j["summary"] = embed(extra_json);
   return j.dump(2) + "\n";
 }

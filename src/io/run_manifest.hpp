@@ -12,8 +12,9 @@ namespace liquefy::io {
 enum class RunStatus { running, ok, failed, interrupted };
 
 struct RunManifest {
-  std::string command;      ///< "lab", "dem", "continuum", ...
-  std::string result_type;  ///< what `liquefy plot` uses to pick figures ("lab", "lab_sweep", "dem", ...)
+  std::string command;  ///< "lab", "dem", "continuum", ...
+  std::string
+      result_type;  ///< what `liquefy plot` uses to pick figures ("lab", "lab_sweep", "dem", ...)
   std::string case_file;
   std::string case_name;
   std::string resolved_case_json = "{}";  ///< from CaseFile::resolved_json()
@@ -21,6 +22,8 @@ struct RunManifest {
   std::string extra_json = "{}";  ///< module-specific summary, merged under "summary"
   RunStatus status = RunStatus::running;
   std::string error_message;
+  /// Legal but suspicious inputs (io::TableReader::warn) and the handler's own warnings.
+  std::vector<std::string> warnings;
   std::chrono::system_clock::time_point start_time = std::chrono::system_clock::now();
   std::chrono::system_clock::time_point end_time{};
 

@@ -24,11 +24,20 @@ std::string xml_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -61,7 +70,8 @@ void append_data_array(std::string& out, const char* type, const std::string& na
                        const std::vector<T>& values, VtkEncoding encoding) {
   out += fmt::format("        <DataArray type=\"{}\" Name=\"{}\"", type, xml_escape(name));
   if (components != 1) out += fmt::format(" NumberOfComponents=\"{}\"", components);
-  out += fmt::format(" format=\"{}\">\n          ", encoding == VtkEncoding::ascii ? "ascii" : "binary");
+  out += fmt::format(" format=\"{}\">\n          ",
+                     encoding == VtkEncoding::ascii ? "ascii" : "binary");
   if (encoding == VtkEncoding::ascii) {
     append_ascii(out, values);
   } else {
@@ -72,15 +82,22 @@ void append_data_array(std::string& out, const char* type, const std::string& na
 
 int nodes_required(VtkCellType type) {
   switch (type) {
-    case VtkCellType::vertex: return 1;
-    case VtkCellType::line: return 2;
-    case VtkCellType::triangle: return 3;
-    case VtkCellType::quad: return 4;
-    case VtkCellType::tetra: return 4;
-    case VtkCellType::hexahedron: return 8;
+    case VtkCellType::vertex:
+      return 1;
+    case VtkCellType::line:
+      return 2;
+    case VtkCellType::triangle:
+      return 3;
+    case VtkCellType::quad:
+      return 4;
+    case VtkCellType::tetra:
+      return 4;
+    case VtkCellType::hexahedron:
+      return 8;
     case VtkCellType::poly_vertex:
     case VtkCellType::poly_line:
-    case VtkCellType::polygon: return 0;  // any number
+    case VtkCellType::polygon:
+      return 0;  // any number
   }
   return 0;
 }
@@ -94,7 +111,8 @@ std::string base64_encode(std::span<const std::uint8_t> bytes) {
   out.reserve((bytes.size() + 2) / 3 * 4);
   std::size_t i = 0;
   for (; i + 2 < bytes.size(); i += 3) {
-    const std::uint32_t n = (std::uint32_t{bytes[i]} << 16) | (std::uint32_t{bytes[i + 1]} << 8) | bytes[i + 2];
+    const std::uint32_t n =
+        (std::uint32_t{bytes[i]} << 16) | (std::uint32_t{bytes[i + 1]} << 8) | bytes[i + 2];
     out += kAlphabet[(n >> 18) & 63];
     out += kAlphabet[(n >> 12) & 63];
     out += kAlphabet[(n >> 6) & 63];
@@ -115,7 +133,8 @@ std::string base64_encode(std::span<const std::uint8_t> bytes) {
 void VtkUnstructuredGrid::add_cell(VtkCellType type, std::span<const std::int64_t> nodes) {
   const int required = nodes_required(type);
   if (nodes.empty() || (required > 0 && nodes.size() != static_cast<std::size_t>(required))) {
-    throw inconsistent(fmt::format("cell type {} given {} nodes", static_cast<int>(type), nodes.size()));
+    throw inconsistent(
+        fmt::format("cell type {} given {} nodes", static_cast<int>(type), nodes.size()));
   }
   connectivity_.insert(connectivity_.end(), nodes.begin(), nodes.end());
   offsets_.push_back(static_cast<std::int64_t>(connectivity_.size()));
@@ -158,19 +177,23 @@ std::vector<double> flatten(const std::vector<Sym3>& values) {
 
 }  // namespace
 
-void VtkUnstructuredGrid::add_point_vector(const std::string& name, const std::vector<Vec3>& values) {
+void VtkUnstructuredGrid::add_point_vector(const std::string& name,
+                                           const std::vector<Vec3>& values) {
   point_data_.push_back({name, 3, flatten(values)});
 }
 
-void VtkUnstructuredGrid::add_cell_vector(const std::string& name, const std::vector<Vec3>& values) {
+void VtkUnstructuredGrid::add_cell_vector(const std::string& name,
+                                          const std::vector<Vec3>& values) {
   cell_data_.push_back({name, 3, flatten(values)});
 }
 
-void VtkUnstructuredGrid::add_point_tensor(const std::string& name, const std::vector<Sym3>& values) {
+void VtkUnstructuredGrid::add_point_tensor(const std::string& name,
+                                           const std::vector<Sym3>& values) {
   point_data_.push_back({name, 9, flatten(values)});
 }
 
-void VtkUnstructuredGrid::add_cell_tensor(const std::string& name, const std::vector<Sym3>& values) {
+void VtkUnstructuredGrid::add_cell_tensor(const std::string& name,
+                                          const std::vector<Sym3>& values) {
   cell_data_.push_back({name, 9, flatten(values)});
 }
 
@@ -185,20 +208,23 @@ std::string VtkUnstructuredGrid::to_xml(VtkEncoding encoding) const {
   for (const Array& a : point_data_) {
     if (a.values.size() != n_points * static_cast<std::size_t>(a.components)) {
       throw inconsistent(fmt::format("point array '{}' has {} tuples for {} points", a.name,
-                                     a.values.size() / static_cast<std::size_t>(a.components), n_points));
+                                     a.values.size() / static_cast<std::size_t>(a.components),
+                                     n_points));
     }
   }
   for (const Array& a : cell_data_) {
     if (a.values.size() != n_cells * static_cast<std::size_t>(a.components)) {
       throw inconsistent(fmt::format("cell array '{}' has {} tuples for {} cells", a.name,
-                                     a.values.size() / static_cast<std::size_t>(a.components), n_cells));
+                                     a.values.size() / static_cast<std::size_t>(a.components),
+                                     n_cells));
     }
   }
 
   std::string out;
   out += "<?xml version=\"1.0\"?>\n";
-  out += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-         "header_type=\"UInt64\">\n";
+  out +=
+      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\">\n";
   out += "  <UnstructuredGrid>\n";
   out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", n_points, n_cells);
   out += "      <Points>\n";
@@ -212,7 +238,8 @@ std::string VtkUnstructuredGrid::to_xml(VtkEncoding encoding) const {
   auto section = [&](const char* tag, const std::vector<Array>& arrays) {
     if (arrays.empty()) return;
     out += fmt::format("      <{}>\n", tag);
-    for (const Array& a : arrays) append_data_array(out, "Float64", a.name, a.components, a.values, encoding);
+    for (const Array& a : arrays)
+      append_data_array(out, "Float64", a.name, a.components, a.values, encoding);
     out += fmt::format("      </{}>\n", tag);
   };
   section("PointData", point_data_);

@@ -39,9 +39,17 @@ struct Initial {
 
 Initial read_initial(io::TableReader table, const material::MaterialModel& model,
                      std::vector<std::string>& warnings) {
+  table.expect_keys({"p0_kpa", "sigma_v0_kpa", "sigma_h0_kpa", "void_ratio", "relative_density",
+                     "e_min", "e_max"});
   const auto p0 = table.optional_real("p0_kpa", io::Range::positive());
   const auto sigma_v = table.optional_real("sigma_v0_kpa", io::Range::positive());
   const auto sigma_h = table.optional_real("sigma_h0_kpa", io::Range::positive());
+  // Element tests on sands run between a few kPa and a few MPa of confinement.
+  const io::Range usual_stress = io::Range::closed(1.0, 5000.0);
+  const std::string outside = "far from the stresses sand element tests run at";
+  if (p0) table.warn_outside("p0_kpa", *p0, usual_stress, outside);
+  if (sigma_v) table.warn_outside("sigma_v0_kpa", *sigma_v, usual_stress, outside);
+  if (sigma_h) table.warn_outside("sigma_h0_kpa", *sigma_h, usual_stress, outside);
   Initial initial{};
   if (p0 && !sigma_v && !sigma_h) {
     initial.stress = *p0 * kKpa * Sym3::Identity();
@@ -250,6 +258,41 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
                  const Initial& initial) {
   Stage stage;
   stage.key = fmt::format("stage.{}", index);
+  // Every key of every stage type: a typo is named before anything else is read.
+  table.expect_keys({"type",
+                     "drainage",
+                     "r_u_threshold",
+                     "liquefaction_p_ratio",
+                     "p_th_kpa",
+                     "target_sigma_v_kpa",
+                     "stress_increment_kpa",
+                     "steps",
+                     "strain",
+                     "stress_kpa",
+                     "equal_lateral",
+                     "stop",
+                     "strain_increment",
+                     "direction",
+                     "max_cycles",
+                     "max_strain",
+                     "max_steps",
+                     "target_axial_strain",
+                     "target_q_kpa",
+                     "q_amplitude_kpa",
+                     "q_compression_kpa",
+                     "q_extension_kpa",
+                     "axial_strain_amplitude",
+                     "target_shear_strain",
+                     "csr",
+                     "tau_amplitude_kpa",
+                     "shear_strain_amplitude",
+                     "file",
+                     "time",
+                     "columns",
+                     "hold_strain",
+                     "hold_stress",
+                     "substeps",
+                     "time_increment"});
   const std::string type = table.choice(
       "type", {"triaxial", "simple_shear", "torsional", "reconsolidation", "general", "history"});
   const std::map<std::string, StageType> types{
@@ -264,7 +307,7 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
       table.choice("drainage", {"drained", "undrained"}, default_drainage) == "undrained"
           ? Drainage::undrained
           : Drainage::drained;
-  stage.metrics.ru_threshold = table.real("ru_threshold", io::Range::half_open(0.0, 1.0), 0.98);
+  stage.metrics.ru_threshold = table.real("r_u_threshold", io::Range::open(0.0, 1.0), 0.98);
   stage.metrics.p_ratio_threshold =
       table.real("liquefaction_p_ratio", io::Range::half_open(0.0, 1.0), 0.01);
   stage.metrics.p_th =
@@ -293,7 +336,8 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
     stage.substeps = table.integer("substeps", 1, 1'000'000'000, 1);
     stage.time_increment = table.optional_real("time_increment", io::Range::positive());
     if (auto stop = table.optional_table("stop")) {
-      stage.stop.ru = stop->optional_real("ru", io::Range::positive());
+      stop->expect_keys({"r_u", "l"});
+      stage.stop.ru = stop->optional_real("r_u", io::Range::positive());
       stage.stop.l = stop->optional_real("l", io::Range::positive());
       stop->finish();
     }
@@ -317,7 +361,8 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
     stage.steps = table.integer("steps", 1, 1'000'000'000);
     stage.conditions = read_general_conditions(table, stage.drainage);
     if (auto stop = table.optional_table("stop")) {
-      stage.stop.ru = stop->optional_real("ru", io::Range::positive());
+      stop->expect_keys({"r_u", "l"});
+      stage.stop.ru = stop->optional_real("r_u", io::Range::positive());
       stage.stop.l = stop->optional_real("l", io::Range::positive());
       stop->finish();
     }
@@ -326,7 +371,8 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
   }
 
   const bool triaxial = stage.type == StageType::triaxial;
-  stage.strain_increment = table.real("strain_increment", io::Range::positive(), 1e-5);
+  // Strains are fractions (0.01 = 1 %); an increment above 1 % per step is no element test.
+  stage.strain_increment = table.real("strain_increment", io::Range{0.0, 1e-2, true, false}, 1e-5);
   const std::string direction =
       table.choice("direction",
                    triaxial ? std::vector<std::string>{"compression", "extension"}
@@ -334,7 +380,7 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
                    triaxial ? "compression" : "positive");
   stage.negative_first = direction == "extension" || direction == "negative";
   stage.max_cycles = static_cast<int>(table.integer("max_cycles", 1, 1'000'000, 40));
-  stage.max_strain = table.real("max_strain", io::Range::positive(), 0.5);
+  stage.max_strain = table.real("max_strain", io::Range{0.0, 1.0, true, false}, 0.5);
   stage.max_steps = table.integer("max_steps", 1, 2'000'000'000, 20'000'000);
 
   const std::string what = fmt::format("{} ({})", stage.key, type);
@@ -345,7 +391,8 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
                              {"axial_strain_amplitude"}},
                             what);
     if (rule == 0) {
-      stage.target_strain = table.optional_real("target_axial_strain", io::Range::positive());
+      stage.target_strain =
+          table.optional_real("target_axial_strain", io::Range{0.0, 1.0, true, false});
       if (auto q = table.optional_real("target_q_kpa", io::Range::any()))
         stage.target_q = *q * kKpa;
     } else if (rule == 1) {
@@ -363,26 +410,33 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
       stage.reverse_high = (amplitude ? *amplitude : *compression) * kKpa;
       stage.reverse_low = -(amplitude ? *amplitude : *extension) * kKpa;
     } else {
-      stage.strain_amplitude = table.real("axial_strain_amplitude", io::Range::positive());
+      stage.strain_amplitude =
+          table.real("axial_strain_amplitude", io::Range{0.0, 1.0, true, false});
     }
   } else {
     const int rule = one_of(
         table,
         {{"target_shear_strain"}, {"csr"}, {"tau_amplitude_kpa"}, {"shear_strain_amplitude"}},
         what);
-    if (rule == 0) stage.target_strain = table.real("target_shear_strain", io::Range::positive());
-    if (rule == 1) stage.csr = table.real("csr", io::Range::positive());
+    if (rule == 0) {
+      stage.target_strain = table.real("target_shear_strain", io::Range{0.0, 1.0, true, false});
+    }
+    // CSR = τ_cyc / σ'_v0 (or p'_0): above 1 the soil cannot carry the shear at all.
+    if (rule == 1) stage.csr = table.real("csr", io::Range{0.0, 1.0, true, false});
     if (rule == 2) {
       const double tau = table.real("tau_amplitude_kpa", io::Range::positive()) * kKpa;
       stage.reverse_high = tau;
       stage.reverse_low = -tau;
     }
-    if (rule == 3)
-      stage.strain_amplitude = table.real("shear_strain_amplitude", io::Range::positive());
+    if (rule == 3) {
+      stage.strain_amplitude =
+          table.real("shear_strain_amplitude", io::Range{0.0, 1.0, true, false});
+    }
   }
   if (auto stop = table.optional_table("stop")) {
+    stop->expect_keys({"gamma_sa", "r_u", "l", "axial_strain"});
     stage.stop.gamma_sa = stop->optional_real("gamma_sa", io::Range::positive());
-    stage.stop.ru = stop->optional_real("ru", io::Range::positive());
+    stage.stop.ru = stop->optional_real("r_u", io::Range::positive());
     stage.stop.l = stop->optional_real("l", io::Range::positive());
     stage.stop.axial_strain = stop->optional_real("axial_strain", io::Range::positive());
     stop->finish();
@@ -396,6 +450,9 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
 LabCase read_lab_case(io::TableReader& root) {
   LabCase lab_case{
       {material::LinearElasticParams{1, 1}, Sym3::Zero(), 0.7, {}, {}, {}}, {}, {}, {}};
+  // The runner's keys (command, [reduced], [[check]]) and the lab's.
+  root.expect_keys({"command", "reduced", "check", "title", "sweep", "material", "initial",
+                    "integration", "solver", "output", "iso_error", "stage"});
   (void)root.string("title", "");
   if (auto sweep = root.optional_table("sweep")) sweep->accept_all();
   LabTest& test = lab_case.test;
@@ -411,6 +468,8 @@ LabCase read_lab_case(io::TableReader& root) {
   test.initial_void_ratio = initial.void_ratio;
 
   if (auto solver = root.optional_table("solver")) {
+    solver->expect_keys(
+        {"relative_tolerance", "absolute_tolerance_pa", "max_iterations", "loose_tolerance"});
     auto& s = test.solver;
     s.relative_tolerance =
         solver->real("relative_tolerance", io::Range::positive(), s.relative_tolerance);
@@ -426,6 +485,7 @@ LabCase read_lab_case(io::TableReader& root) {
     output->finish();
   }
   if (auto iso = root.optional_table("iso_error")) {
+    iso->expect_keys({"max_strain", "points", "reference_increment"});
     IsoErrorOptions options;
     options.max_strain = iso->real("max_strain", io::Range::positive(), options.max_strain);
     options.points = static_cast<int>(iso->integer("points", 2, 401, options.points));

@@ -241,6 +241,7 @@ class TestRunner {
       guess(stage.type == StageType::triaxial ? kZZ : kXZ) = direction * stage.strain_increment;
     }
     long stage_steps = 0;
+    double progress = 0.0;  // monotone: the ETA must not jump back
 
     // Stress conditions of standard tests hold their stage-start values (nominal increments
     // are zero), aimed at absolutely so solver tolerances do not accumulate into drift.
@@ -352,7 +353,18 @@ class TestRunner {
       } else if (stage.target_strain) {
         fraction_done = magnitude / std::max(*stage.target_strain, 1e-300);
       }
-      report_progress(fraction_done);
+      // The stage ends at whichever stop criterion comes first (usually long before
+      // max_cycles): the progress, and so the ETA, follows the one nearest to its end.
+      if (stage.stop.gamma_sa) fraction_done = std::max(fraction_done, magnitude / *stage.stop.gamma_sa);
+      if (stage.stop.axial_strain) {
+        fraction_done = std::max(fraction_done, std::abs(relative(kZZ)) / *stage.stop.axial_strain);
+      }
+      if (stage.stop.ru) fraction_done = std::max(fraction_done, ru_ / *stage.stop.ru);
+      if (stage.stop.l && (step_ & 255) == 0) {
+        fraction_done = std::max(fraction_done, liquefaction_factor(state_) / *stage.stop.l);
+      }
+      progress = std::max(progress, std::min(fraction_done, 1.0));
+      report_progress(progress);
     }
   }
 

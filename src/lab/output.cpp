@@ -46,11 +46,11 @@ nlohmann::json stage_json(const Stage& stage, const StageMetrics& m) {
         optional_json(m.cycles_to_amplitude[i]);
   }
   j["cycles_to_amplitude"] = criteria;
-  j["ru_threshold"] = stage.metrics.ru_threshold;
+  j["r_u_threshold"] = stage.metrics.ru_threshold;
   j["p_th_kpa"] = stage.metrics.p_th * kToKpa;
   j["final_l"] = m.final_l;
-  j["final_ru"] = m.final_ru;
-  j["max_ru"] = m.max_ru;
+  j["final_r_u"] = m.final_ru;
+  j["max_r_u"] = m.max_ru;
   j["min_p_kpa"] = m.min_p * kToKpa;
   j["max_abs_strain"] = m.max_abs_strain;
   return j;
@@ -142,14 +142,86 @@ void write_iso_error(const LabCase& lab_case, RunOutput& output, const std::file
 
 }  // namespace
 
-const std::vector<std::string>& results_columns() {
-  static const std::vector<std::string> columns{
-      "step",       "stage",      "cycle",      "eps_xx",     "eps_yy",     "eps_zz",
-      "gamma_xy",   "gamma_yz",   "gamma_xz",   "sig_xx_kpa", "sig_yy_kpa", "sig_zz_kpa",
-      "tau_xy_kpa", "tau_yz_kpa", "tau_xz_kpa", "p_kpa",      "q_kpa",      "eps_a",
-      "eps_v",      "eps_q",      "void_ratio", "psi",        "ru",         "l",
-      "substeps",   "eta",        "iterations", "reversal"};
+const std::vector<io::ColumnDoc>& results_column_docs() {
+  // Compression positive, as everywhere in Liquefy; strains are fractions (0.01 = 1 %).
+  static const std::vector<io::ColumnDoc> columns{
+      {"step", "step number in the whole test; 0 is the initial state"},
+      {"stage", "stage index (0 = first [[stage]])"},
+      {"cycle", "N: completed half-cycles of the stage / 2"},
+      {"eps_xx", "normal strain ε_xx since the test start"},
+      {"eps_yy", "normal strain ε_yy"},
+      {"eps_zz", "normal strain ε_zz (vertical, axial)"},
+      {"gamma_xy", "engineering shear strain γ_xy = 2 ε_xy"},
+      {"gamma_yz", "engineering shear strain γ_yz"},
+      {"gamma_xz", "engineering shear strain γ_xz (simple shear, torsion)"},
+      {"sig_xx_kpa", "effective normal stress σ′_xx, kPa"},
+      {"sig_yy_kpa", "effective normal stress σ′_yy, kPa"},
+      {"sig_zz_kpa", "effective normal stress σ′_zz (vertical, axial), kPa"},
+      {"tau_xy_kpa", "shear stress τ_xy, kPa"},
+      {"tau_yz_kpa", "shear stress τ_yz, kPa"},
+      {"tau_xz_kpa", "shear stress τ_xz, kPa"},
+      {"p_kpa", "mean effective stress p′ = (σ′_xx + σ′_yy + σ′_zz) / 3, kPa"},
+      {"q_kpa", "deviator q = σ′_zz − σ′_xx (negative in extension), kPa"},
+      {"eps_a", "axial strain ε_a = ε_zz"},
+      {"eps_v", "volumetric strain ε_v = ε_xx + ε_yy + ε_zz"},
+      {"eps_q", "deviatoric strain ε_q = 2/3 (ε_zz − ε_xx)"},
+      {"void_ratio", "void ratio e"},
+      {"psi", "state parameter ψ = e − e_c(p′); empty for models without a critical state"},
+      {"r_u", "excess pore pressure ratio r_u = 1 − p′/p′_0 (σ′_v/σ′_v0 in simple shear)"},
+      {"l", "strain liquefaction factor l of SANISAND-Sf (0 for other models)"},
+      {"substeps", "material sub-increments taken in the step"},
+      {"eta", "stress ratio η = q / p′"},
+      {"iterations", "mixed-control iterations of the step"},
+      {"reversal", "1 on the step where the loading direction reversed, else 0"},
+  };
   return columns;
+}
+
+const std::vector<std::string>& results_columns() {
+  static const std::vector<std::string> columns = [] {
+    std::vector<std::string> names;
+    for (const auto& c : results_column_docs()) names.push_back(c.name);
+    return names;
+  }();
+  return columns;
+}
+
+std::vector<std::string> quantity_names(const LabCase& lab_case) {
+  std::vector<std::string> names{"steps",       "unreliable_steps",    "loose_steps",
+                                 "split_steps", "largest_residual_pa", "final.l"};
+  for (const auto& column : results_columns()) {
+    names.push_back("initial." + column);
+    names.push_back("final." + column);
+  }
+  for (std::size_t k = 0; k < lab_case.test.stages.size(); ++k) {
+    const std::string prefix = fmt::format("stage.{}.", k);
+    for (const char* metric : {"cycles_to_liquefaction", "half_cycles", "cycles", "steps",
+                               "final_l", "final_r_u", "max_r_u", "min_p_kpa", "max_abs_strain",
+                               "gamma_sa.<n>", "gamma_sf.<n>", "gamma_da.<n>", "gamma_sf_total"}) {
+      names.push_back(prefix + metric);
+    }
+    const auto& criteria = lab_case.test.stages[k].metrics.amplitude_criteria;
+    for (std::size_t i = 0; i < criteria.size(); ++i) {
+      names.push_back(prefix + "cycles_to_gamma_sa_" + amplitude_criterion_name(i));
+    }
+    for (const auto& column : results_columns()) {
+      for (const char* statistic : {"min.", "max.", "final."}) {
+        names.push_back(prefix + statistic + column);
+      }
+    }
+  }
+  if (lab_case.iso_error) {
+    for (const char* name : {"iso_error.max", "iso_error.fraction_below_1pct",
+                             "iso_error.failed_points", "iso_error.inner_ring_max"}) {
+      names.emplace_back(name);
+    }
+  }
+  return names;
+}
+
+std::string amplitude_criterion_name(std::size_t index) {
+  static const std::vector<std::string> defaults{"1pct", "3pct", "5pct"};
+  return index < defaults.size() ? defaults[index] : fmt::format("{}", index);
 }
 
 std::vector<double> results_row(const StepRecord& r) {
@@ -158,9 +230,18 @@ std::vector<double> results_row(const StepRecord& r) {
   return {static_cast<double>(r.step),
           static_cast<double>(r.stage),
           r.cycle,
-          r.strain(0), r.strain(1), r.strain(2), r.strain(3), r.strain(4), r.strain(5),
-          r.stress(0) * kToKpa, r.stress(1) * kToKpa, r.stress(2) * kToKpa,
-          r.stress(3) * kToKpa, r.stress(4) * kToKpa, r.stress(5) * kToKpa,
+          r.strain(0),
+          r.strain(1),
+          r.strain(2),
+          r.strain(3),
+          r.strain(4),
+          r.strain(5),
+          r.stress(0) * kToKpa,
+          r.stress(1) * kToKpa,
+          r.stress(2) * kToKpa,
+          r.stress(3) * kToKpa,
+          r.stress(4) * kToKpa,
+          r.stress(5) * kToKpa,
           p * kToKpa,
           q * kToKpa,
           r.strain(2),
@@ -184,16 +265,14 @@ void add_metric_quantities(const std::vector<StageMetrics>& stages,
     if (m.cycles_to_liquefaction) q[prefix + "cycles_to_liquefaction"] = *m.cycles_to_liquefaction;
     for (std::size_t i = 0; i < m.cycles_to_amplitude.size(); ++i) {
       if (!m.cycles_to_amplitude[i]) continue;
-      static const std::vector<std::string> defaults{"1pct", "3pct", "5pct"};
-      const std::string name = i < defaults.size() ? defaults[i] : fmt::format("{}", i);
-      q[prefix + "cycles_to_gamma_sa_" + name] = *m.cycles_to_amplitude[i];
+      q[prefix + "cycles_to_gamma_sa_" + amplitude_criterion_name(i)] = *m.cycles_to_amplitude[i];
     }
     q[prefix + "half_cycles"] = m.half_cycles;
     q[prefix + "cycles"] = 0.5 * m.half_cycles;
     q[prefix + "steps"] = static_cast<double>(m.steps);
     q[prefix + "final_l"] = m.final_l;
-    q[prefix + "final_ru"] = m.final_ru;
-    q[prefix + "max_ru"] = m.max_ru;
+    q[prefix + "final_r_u"] = m.final_ru;
+    q[prefix + "max_r_u"] = m.max_ru;
     q[prefix + "min_p_kpa"] = m.min_p * kToKpa;
     q[prefix + "max_abs_strain"] = m.max_abs_strain;
     for (std::size_t i = 0; i < m.amplitude_per_half_cycle.size(); ++i) {
@@ -297,7 +376,8 @@ RunOutput run_lab_case(const LabCase& lab_case, const std::filesystem::path* dir
   output.quantities["loose_steps"] = static_cast<double>(output.result.loose_steps);
   output.quantities["split_steps"] = static_cast<double>(output.result.split_steps);
   output.quantities["largest_residual_pa"] = output.result.largest_residual;
-  if (!output.result.stages.empty()) output.quantities["final.l"] = output.result.stages.back().final_l;
+  if (!output.result.stages.empty())
+    output.quantities["final.l"] = output.result.stages.back().final_l;
   if (lab_case.iso_error && !output.result.cancelled) {
     write_iso_error(lab_case, output, dir);
   }

@@ -2,13 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <sstream>
 #include <thread>
-#include <toml++/toml.h>
 
 #include "core/cancel.hpp"
 #include "core/error.hpp"
@@ -62,8 +62,7 @@ std::vector<SweepAxis> read_sweep(io::CaseFile& file) {
     const toml::node* node = table ? table->get(key) : nullptr;
     const toml::array* array = node ? node->as_array() : nullptr;
     if (array == nullptr || array->empty()) {
-      throw input_error("a [sweep] entry must be a non-empty array of values",
-                        sweep->context(key));
+      throw input_error("a [sweep] entry must be a non-empty array of values", sweep->context(key));
     }
     SweepAxis axis{key, {}};
     for (const auto& element : *array) {
@@ -96,31 +95,103 @@ std::vector<std::vector<std::string>> sweep_members(const std::vector<SweepAxis>
   return members;
 }
 
-std::vector<SweepMember> run_sweep(const io::CaseFile& base, const std::vector<SweepAxis>& axes,
-                                   const std::filesystem::path& out_dir,
-                                   const SweepOptions& options) {
+const char* SweepMember::status() const {
+  if (done) return "ok";
+  if (cancelled) return "interrupted";
+  if (!started) return "not_run";
+  return "failed";
+}
+
+const std::vector<io::ColumnDoc>& sweep_stage_column_docs() {
+  static const std::vector<io::ColumnDoc> columns{
+      {"cycles_to_liquefaction",
+       "N at initial liquefaction (r_u ≥ r_u_threshold or p′ ≤ "
+       "liquefaction_p_ratio · p′_0); empty when not reached"},
+      {"cycles_to_gamma_sa_1pct", "N at which the single-amplitude strain first reaches 1 %"},
+      {"cycles_to_gamma_sa_3pct", "N at which it first reaches 3 %"},
+      {"cycles_to_gamma_sa_5pct", "N at which it first reaches 5 %"},
+      {"half_cycles", "completed half-cycles of the stage"},
+      {"final_l", "liquefaction factor l at the stage end"},
+      {"max_r_u", "largest r_u in the stage"},
+      {"min_p_kpa", "smallest p′ in the stage, kPa"},
+      {"gamma_sf_total", "semifluidized shear strain γ_sf summed over the stage's half-cycles"},
+  };
+  return columns;
+}
+
+std::vector<SweepMemberCase> read_sweep_members(io::CaseFile& base,
+                                                const std::vector<SweepAxis>& axes) {
   const auto overrides = sweep_members(axes);
   const std::string text = base.toml_text();
   const std::string name = base.file().string();
-  std::vector<SweepMember> members(overrides.size());
-  std::vector<LabCase> cases;
-  cases.reserve(overrides.size());
-  const int width = overrides.size() > 100 ? 3 : 2;
+  // Every key must be one the case reads, checked on the case as written: a member's
+  // override of a key nothing reads would otherwise surface as an unknown key of the member.
+  {
+    io::CaseFile probe = io::CaseFile::parse(text, name, {});
+    auto root = probe.root();
+    (void)read_lab_case(root);
+    for (const SweepAxis& axis : axes) {
+      if (probe.is_known(axis.key)) continue;
+      auto sweep = base.root().table("sweep");
+      ErrorContext context = sweep.context(axis.key);
+      const std::string hint = probe.suggest_read_key(axis.key);
+      context.allowed = "a dotted key the case reads, e.g. stage.0.csr or material.sf";
+      throw input_error(
+          hint.empty()
+              ? fmt::format("the sweep key '{}' is not a key this case reads (its members "
+                            "would all be the same case)",
+                            axis.key)
+              : fmt::format("the sweep key '{}' is not a key this case reads; did you mean "
+                            "'{}'?",
+                            axis.key, hint),
+          context);
+    }
+  }
+  std::vector<SweepMemberCase> members;
+  members.reserve(overrides.size());
   for (std::size_t i = 0; i < overrides.size(); ++i) {
-    members[i].overrides = overrides[i];
-    members[i].folder = fmt::format("member-{:0{}}", i, width);
+    io::CaseFile file = io::CaseFile::parse(text, name, overrides[i]);
     try {
-      io::CaseFile file = io::CaseFile::parse(text, name, overrides[i]);
       auto root = file.root();
-      cases.push_back(read_lab_case(root));
+      LabCase lab_case = read_lab_case(root);
       root.accept_all();  // keys of the runner ([reduced], [[check]]) were validated on the base
-      members[i].model_label = cases.back().model_label;
+      members.push_back({overrides[i], std::move(lab_case), file.resolved_json(), file.warnings()});
     } catch (const Error& e) {
+      const auto typo = e.kind() == ErrorKind::input ? file.likely_typo() : std::nullopt;
+      const Error& reported = typo ? *typo : e;
       std::string set;
       for (const auto& o : overrides[i]) set += " --set " + o;
-      throw Error(e.kind(), fmt::format("sweep member {} ({}): {}", i, set.substr(1), e.message()),
-                  e.context());
+      throw Error(reported.kind(),
+                  fmt::format("sweep member {} ({}): {}", i, set.substr(1), reported.message()),
+                  reported.context());
     }
+    // A swept value can switch variants (material.model): then the member must still read
+    // the key, or its members would differ only by label.
+    for (const SweepAxis& axis : axes) {
+      if (file.was_read(axis.key)) continue;
+      std::string set;
+      for (const auto& o : overrides[i]) set += " --set " + o;
+      ErrorContext context = base.root().table("sweep").context(axis.key);
+      throw input_error(fmt::format("sweep member {} ({}) does not read the swept key '{}'", i,
+                                    set.substr(1), axis.key),
+                        context);
+    }
+  }
+  return members;
+}
+
+std::vector<SweepMember> run_sweep(io::CaseFile& base, const std::vector<SweepAxis>& axes,
+                                   const std::filesystem::path& out_dir,
+                                   const SweepOptions& options) {
+  std::vector<SweepMemberCase> cases = read_sweep_members(base, axes);
+  const std::string name = base.file().string();
+  std::vector<SweepMember> members(cases.size());
+  const int width = cases.size() > 100 ? 3 : 2;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    members[i].overrides = cases[i].overrides;
+    members[i].folder = fmt::format("member-{:0{}}", i, width);
+    members[i].model_label = cases[i].lab_case.model_label;
+    members[i].warnings = cases[i].warnings;
   }
 
   std::vector<std::atomic<double>> fraction(members.size());
@@ -132,6 +203,12 @@ std::vector<SweepMember> run_sweep(const io::CaseFile& base, const std::vector<S
       const std::size_t i = next.fetch_add(1);
       if (i >= members.size()) return;
       SweepMember& member = members[i];
+      if (cancel::requested()) {  // never started: no folder, no numbers
+        fraction[i].store(1.0);
+        finished.fetch_add(1);
+        continue;
+      }
+      member.started = true;
       // Each member folder is a run of its own (plots overlay members by their run.json).
       io::RunManifest manifest;
       manifest.command = "lab";
@@ -139,18 +216,20 @@ std::vector<SweepMember> run_sweep(const io::CaseFile& base, const std::vector<S
       manifest.case_file = name;
       manifest.case_name = fmt::format("{} {}", base.name(), member.folder);
       manifest.overrides = member.overrides;
+      manifest.resolved_case_json = cases[i].resolved_case_json;
+      manifest.warnings = member.warnings;
       RunHooks hooks;
       hooks.cancelled = [] { return cancel::requested(); };
       hooks.on_progress = [&fraction, i](double f) { fraction[i].store(f); };
       try {
-        RunOutput output = run_case(cases[i], out_dir / member.folder, hooks);
+        RunOutput output = run_case(cases[i].lab_case, out_dir / member.folder, hooks);
         member.quantities = std::move(output.quantities);
         member.cancelled = output.result.cancelled;
         member.done = !member.cancelled;
       } catch (const std::exception& e) {
         member.error = e.what();
       }
-      manifest.status = member.done ? io::RunStatus::ok
+      manifest.status = member.done        ? io::RunStatus::ok
                         : member.cancelled ? io::RunStatus::interrupted
                                            : io::RunStatus::failed;
       manifest.error_message = member.error;
@@ -179,20 +258,21 @@ std::vector<SweepMember> run_sweep(const io::CaseFile& base, const std::vector<S
       progress.update(done);
     }
     for (auto& thread : pool) thread.join();
-    progress.finish(cancel::requested() ? "interrupted" : "done");
+    std::size_t completed = 0;
+    for (const auto& m : members) completed += m.done ? 1 : 0;
+    progress.finish(fmt::format("{}: {} of {} members completed",
+                                cancel::requested() ? "interrupted" : "done", completed,
+                                members.size()));
   }
 
   // sweep.csv: one row per member, the swept values then each stage's metrics.
   std::size_t stages = 0;
-  for (const auto& c : cases) stages = std::max(stages, c.test.stages.size());
-  static const std::vector<std::string> per_stage{
-      "cycles_to_liquefaction", "cycles_to_gamma_sa_1pct", "cycles_to_gamma_sa_3pct",
-      "cycles_to_gamma_sa_5pct", "half_cycles", "final_l", "max_ru", "min_p_kpa", "gamma_sf_total"};
+  for (const auto& c : cases) stages = std::max(stages, c.lab_case.test.stages.size());
   std::ostringstream csv;
   csv << "member,folder,model";
   for (const auto& axis : axes) csv << ',' << csv_cell(axis.key);
   for (std::size_t k = 0; k < stages; ++k) {
-    for (const auto& m : per_stage) csv << ",stage." << k << '.' << m;
+    for (const auto& m : sweep_stage_column_docs()) csv << ",stage." << k << '.' << m.name;
   }
   csv << ",status,error\n";
   for (std::size_t i = 0; i < members.size(); ++i) {
@@ -204,12 +284,14 @@ std::vector<SweepMember> run_sweep(const io::CaseFile& base, const std::vector<S
       csv << ',' << csv_cell(value);
     }
     for (std::size_t k = 0; k < stages; ++k) {
-      for (const auto& m : per_stage) {
-        csv << ',' << number_cell(member.quantities, fmt::format("stage.{}.{}", k, m));
+      for (const auto& m : sweep_stage_column_docs()) {
+        // Only a completed member has metrics: a partial count would pass for a result.
+        csv << ','
+            << (member.done ? number_cell(member.quantities, fmt::format("stage.{}.{}", k, m.name))
+                            : std::string{});
       }
     }
-    const char* status = member.done ? "ok" : member.cancelled ? "interrupted" : "failed";
-    csv << ',' << status << ',' << csv_cell(member.error) << '\n';
+    csv << ',' << member.status() << ',' << csv_cell(member.error) << '\n';
   }
   io::write_file_atomically(out_dir / "sweep.csv", csv.str());
   return members;

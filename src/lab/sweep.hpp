@@ -26,14 +26,33 @@ std::vector<SweepAxis> read_sweep(io::CaseFile& file);
 /// Overrides of each member, first axis varying slowest.
 std::vector<std::vector<std::string>> sweep_members(const std::vector<SweepAxis>& axes);
 
+/// One member as read: the base case with its overrides, validated.
+struct SweepMemberCase {
+  std::vector<std::string> overrides;
+  LabCase lab_case;
+  std::string resolved_case_json;  ///< the member's own resolved case, for its run.json
+  std::vector<std::string> warnings;
+};
+
+/// Reads every member of the sweep (input errors up front, naming the member). Each [sweep]
+/// key must be a key the member's case reads (`stage.0.csr`, `material.sf`), else an input
+/// error at the [sweep] entry with a "did you mean": a key nothing reads would run identical
+/// members labelled as different.
+std::vector<SweepMemberCase> read_sweep_members(io::CaseFile& base,
+                                                const std::vector<SweepAxis>& axes);
+
 struct SweepMember {
   std::vector<std::string> overrides;
   std::string folder;  ///< "member-03"
   std::string model_label;
   std::map<std::string, double> quantities;
+  bool started = false;
   bool done = false;
   bool cancelled = false;
   std::string error;
+  std::vector<std::string> warnings;
+  /// "ok", "failed", "interrupted" or "not_run" (the sweep was interrupted first).
+  const char* status() const;
 };
 
 struct SweepOptions {
@@ -41,14 +60,19 @@ struct SweepOptions {
   bool quiet = true;
 };
 
-/// Reads every member (input errors up front, naming the member), runs them, writes
-/// `sweep.csv` in `out_dir` and returns the members in order. Member failures are recorded
-/// (the sweep goes on); cancellation stops members between steps.
-std::vector<SweepMember> run_sweep(const io::CaseFile& base, const std::vector<SweepAxis>& axes,
+/// Reads every member (read_sweep_members), runs them, writes `sweep.csv` in `out_dir` and
+/// returns the members in order. Member failures are recorded (the sweep goes on);
+/// cancellation stops members between steps, and members that never started are not run.
+/// sweep.csv carries metrics only for completed members: an interrupted or unstarted
+/// member's cells are empty, never a partial count.
+std::vector<SweepMember> run_sweep(io::CaseFile& base, const std::vector<SweepAxis>& axes,
                                    const std::filesystem::path& out_dir,
                                    const SweepOptions& options);
 
 /// Threads to use: options value, else LIQUEFY_THREADS, else hardware concurrency.
 unsigned sweep_threads(unsigned requested);
+
+/// The columns of sweep.csv after the swept keys, per stage K (docs/results.md).
+const std::vector<io::ColumnDoc>& sweep_stage_column_docs();
 
 }  // namespace liquefy::lab

@@ -23,6 +23,28 @@ extern char** environ;
 namespace liquefy::app::testing {
 namespace fs = std::filesystem;
 
+namespace {
+struct Series {
+  double e0, p0_kpa;
+  long long rows, delay_ms, finalise_ms;
+};
+
+Series read_series(io::CaseFile& file) {
+  io::TableReader root = file.root();
+  io::TableReader series = root.table("series");
+  Series s{};
+  s.e0 = series.real("e0", io::Range::positive());
+  s.p0_kpa = series.real("p0_kpa", io::Range::positive(), 100.0);
+  series.warn_outside("p0_kpa", s.p0_kpa, io::Range::closed(1.0, 1000.0), "not a soil stress");
+  s.rows = series.integer("rows", 1, 1'000'000'000, 5);
+  s.delay_ms = series.integer("delay_ms", 0, 10'000, 0);
+  s.finalise_ms = series.integer("finalise_ms", 0, 100'000, 0);
+  series.finish();
+  root.finish();
+  return s;
+}
+}  // namespace
+
 CaseCommand series_command() {
   return CaseCommand{
       .name = "series",
@@ -30,32 +52,32 @@ CaseCommand series_command() {
       .result_type = kSeriesResultType,
       .run =
           [](RunContext& context) {
-            io::TableReader root = context.case_file.root();
-            io::TableReader series = root.table("series");
-            const double e0 = series.real("e0", io::Range::positive());
-            const double p0_kpa = series.real("p0_kpa", io::Range::positive(), 100.0);
-            const long long rows = series.integer("rows", 1, 1'000'000'000, 5);
-            const long long delay_ms = series.integer("delay_ms", 0, 10'000, 0);
-            series.finish();
-            root.finish();
-
+            const Series s = read_series(context.case_file);
             io::CsvWriter csv(context.out_dir / "series.csv", {"time_s", "p_kpa", "e"},
                               /*flush_every_rows=*/1);
-            double p = p0_kpa;
-            double e = e0;
-            for (long long i = 0; i < rows && !cancel::requested(); ++i) {
+            double p = s.p0_kpa;
+            double e = s.e0;
+            for (long long i = 0; i < s.rows && !cancel::requested(); ++i) {
               const double t = static_cast<double>(i) * 0.1;
-              p = p0_kpa * (1.0 + 0.1 * std::sin(t));
-              e = e0 - 1e-3 * t;
+              p = s.p0_kpa * (1.0 + 0.1 * std::sin(t));
+              e = s.e0 - 1e-3 * t;
               csv.row({t, p, e});
-              if (delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+              if (s.delay_ms > 0)
+                std::this_thread::sleep_for(std::chrono::milliseconds(s.delay_ms));
             }
+            // A slow finalisation (a large file to flush), for the repeated-signal tests.
+            if (s.finalise_ms > 0)
+              std::this_thread::sleep_for(std::chrono::milliseconds(s.finalise_ms));
             csv.finalize();
             context.quantities["final.p_kpa"] = p;
             context.quantities["final.e"] = e;
-            context.manifest.extra_json =
-                nlohmann::json{{"rows", csv.rows()}}.dump();
+            context.manifest.extra_json = nlohmann::json{{"rows", csv.rows()}}.dump();
           },
+      .read_case = [](io::CaseFile& file) -> std::optional<std::vector<std::string>> {
+        (void)read_series(file);
+        return std::vector<std::string>{"final.p_kpa", "final.e", "stage.0.gamma_sa.<n>"};
+      },
+      .example_override = "series.rows=3",
   };
 }
 
@@ -64,8 +86,8 @@ std::atomic<int> g_temp_counter{0};
 }
 
 TempDir::TempDir() {
-  path = fs::temp_directory_path() /
-         ("liquefy-app-test-" + std::to_string(::getpid()) + "-" + std::to_string(g_temp_counter++));
+  path = fs::temp_directory_path() / ("liquefy-app-test-" + std::to_string(::getpid()) + "-" +
+                                      std::to_string(g_temp_counter++));
   fs::remove_all(path);
   fs::create_directories(path);
 }
@@ -88,7 +110,9 @@ std::string read_text(const fs::path& file) {
   return s.str();
 }
 
-nlohmann::json read_json(const fs::path& file) { return nlohmann::json::parse(read_text(file)); }
+nlohmann::json read_json(const fs::path& file) {
+  return nlohmann::json::parse(read_text(file));
+}
 
 std::vector<std::vector<std::string>> read_csv(const fs::path& file) {
   std::vector<std::vector<std::string>> rows;
@@ -113,8 +137,10 @@ ProcessResult run_process(const std::vector<std::string>& argv,
   const fs::path err_file = capture / "stderr";
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
+  posix_spawn_file_actions_addopen(&actions, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
 
   std::vector<std::string> env_storage(extra_env);
   for (char** e = environ; *e != nullptr; ++e) env_storage.emplace_back(*e);
@@ -154,6 +180,18 @@ fs::path source_dir() {
   return dir != nullptr ? fs::path(dir) : fs::current_path();
 }
 
-fs::path liquefy_executable() { return LIQUEFY_EXECUTABLE; }
+fs::path liquefy_executable() {
+  return LIQUEFY_EXECUTABLE;
+}
+
+std::string fmt_seconds(double seconds) {
+  std::ostringstream s;
+  s << seconds;
+  return s.str();
+}
+
+std::string fmt_member(std::size_t index) {
+  return (index < 10 ? "member-0" : "member-") + std::to_string(index);
+}
 
 }  // namespace liquefy::app::testing

@@ -17,9 +17,11 @@ namespace liquefy::app::testing {
 /// figures.
 inline constexpr const char* kSeriesResultType = "test_series";
 
-/// `[series] e0 (void ratio, > 0, required), p0_kpa (> 0, default 100), rows (>= 1,
-/// default 5), delay_ms (default 0)`; writes series.csv (time_s, p_kpa, e) row by row,
-/// polling the cancellation flag between rows, and publishes final.p_kpa / final.e.
+/// `[series] e0 (void ratio, > 0, required), p0_kpa (> 0, default 100; warns outside
+/// [1, 1000]), rows (>= 1, default 5), delay_ms (default 0), finalise_ms (a pause before the
+/// CSV is finalised, default 0)`; writes series.csv (time_s, p_kpa, e) row by row, polling
+/// the cancellation flag between rows, and publishes final.p_kpa / final.e (read_case lists
+/// those and the pattern stage.0.gamma_sa.<n>, never reported).
 CaseCommand series_command();
 
 /// A fresh empty folder under the system temp dir, removed by the destructor.
@@ -51,6 +53,11 @@ ProcessResult run_process(const std::vector<std::string>& argv,
 /// POSIX extended regular expression search (std::regex trips GCC 12's
 /// -Wmaybe-uninitialized under the sanitizers).
 bool contains_regex(const std::string& text, const std::string& pattern);
+
+/// "0.5" for 0.5 (timeout(1) arguments, folder names).
+std::string fmt_seconds(double seconds);
+/// "member-03": a sweep member's folder.
+std::string fmt_member(std::size_t index);
 
 /// The liquefy executable of this build tree.
 std::filesystem::path liquefy_executable();

@@ -23,9 +23,9 @@ int parse_and_run(std::vector<std::string> args) {
 TEST(CaseSubcommand, OptionsReachTheRunner) {
   TempDir dir;
   write_text(dir / "c.toml", "[series]\ne0 = 0.7\n");
-  const int code = parse_and_run({"series", "--set", "series.rows=3", (dir / "c.toml").string(),
-                                  "--set", "series.p0_kpa=150", "--out", (dir / "o").string(),
-                                  "--quiet"});
+  const int code =
+      parse_and_run({"series", "--set", "series.rows=3", (dir / "c.toml").string(), "--set",
+                     "series.p0_kpa=150", "--out", (dir / "o").string(), "--quiet"});
   EXPECT_EQ(code, kExitOk);
   const nlohmann::json run = read_json(dir / "o" / "run.json");
   EXPECT_EQ(run["overrides"], nlohmann::json::array({"series.rows=3", "series.p0_kpa=150"}));
@@ -50,8 +50,10 @@ class Verify : public ::testing::Test {
   VerifyResult verify(std::vector<fs::path> cases, bool reduced = false, bool quiet = false) {
     std::ostringstream out_stream;
     std::ostringstream err_stream;
-    VerifyResult r = verify_cases(VerifyRequest{.cases = std::move(cases), .out_root = dir / "runs",
-                                                .reduced = reduced, .quiet = quiet},
+    VerifyResult r = verify_cases(VerifyRequest{.cases = std::move(cases),
+                                                .out_root = dir / "runs",
+                                                .reduced = reduced,
+                                                .quiet = quiet},
                                   out_stream, err_stream);
     out = out_stream.str();
     err = err_stream.str();
@@ -68,18 +70,22 @@ class Verify : public ::testing::Test {
 };
 
 TEST_F(Verify, OneLinePerCaseAndTheTotals) {
-  write_text(dir / "series" / "good.toml",
-             "[series]\ne0 = 0.7\n[[check]]\nname = \"p\"\nquantity = \"final.p_kpa\"\nmin = 100\n");
-  write_text(dir / "series" / "bad.toml",
-             "[series]\ne0 = 0.7\n[[check]]\nname = \"p high\"\nquantity = \"final.p_kpa\"\nmin = 500\n");
+  write_text(
+      dir / "series" / "good.toml",
+      "[series]\ne0 = 0.7\n[[check]]\nname = \"p\"\nquantity = \"final.p_kpa\"\nmin = 100\n");
+  write_text(
+      dir / "series" / "bad.toml",
+      "[series]\ne0 = 0.7\n[[check]]\nname = \"p high\"\nquantity = \"final.p_kpa\"\nmin = 500\n");
   const VerifyResult r = verify(expand_case_paths(dir / "series"));
   EXPECT_EQ(r.passed, 1);
   EXPECT_EQ(r.failed, 1);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_EQ(last_line(), "1 passed, 1 failed");
-  EXPECT_TRUE(contains_regex(out, R"(FAIL  [^ ]*bad\.toml  \[series\]  [0-9.]+ s  checks 0 passed, 1 failed  \(exit 3)"))
+  EXPECT_TRUE(contains_regex(
+      out, R"(FAIL  [^ ]*bad\.toml  \[series\]  [0-9.]+ s  checks 0 passed, 1 failed  \(exit 3)"))
       << out;
-  EXPECT_TRUE(contains_regex(out, R"(PASS  [^ ]*good\.toml  \[series\]  [0-9.]+ s  checks 1 passed, 0 failed)"))
+  EXPECT_TRUE(contains_regex(
+      out, R"(PASS  [^ ]*good\.toml  \[series\]  [0-9.]+ s  checks 1 passed, 0 failed)"))
       << out;
   EXPECT_NE(err.find("check failed: p high"), std::string::npos) << err;
   EXPECT_EQ(read_json(dir / "runs" / "series-good" / "run.json")["status"], "ok");
@@ -90,7 +96,8 @@ TEST_F(Verify, AllPassingExitsZeroAndQuietPrintsOnlyTheTotals) {
   write_text(dir / "series" / "a.toml", "[series]\ne0 = 0.7\n");
   fs::create_directories(dir / "elsewhere");
   write_text(dir / "elsewhere" / "b.toml", "command = \"series\"\n[series]\ne0 = 0.6\n");
-  const VerifyResult r = verify({dir / "series" / "a.toml", dir / "elsewhere" / "b.toml"}, false, true);
+  const VerifyResult r =
+      verify({dir / "series" / "a.toml", dir / "elsewhere" / "b.toml"}, false, true);
   EXPECT_EQ(r.exit_code, kExitOk);
   EXPECT_EQ(out, "2 passed, 0 failed\n");
 }
@@ -119,7 +126,8 @@ TEST_F(Verify, UnrunnableCasesFailWithTheirMessage) {
 TEST(Executable, VersionNamesVersionAndGitHash) {
   const ProcessResult r = run_process({liquefy_executable().string(), "--version"});
   EXPECT_EQ(r.exit_code, 0);
-  EXPECT_TRUE(contains_regex(r.out, R"(^liquefy [0-9]+\.[0-9]+\.[0-9]+ \(git [0-9a-z]+\))")) << r.out;
+  EXPECT_TRUE(contains_regex(r.out, R"(^liquefy [0-9]+\.[0-9]+\.[0-9]+ \(git [0-9a-z]+\))"))
+      << r.out;
 }
 
 TEST(Executable, UsageErrorsExitTwo) {
@@ -132,7 +140,8 @@ TEST(Executable, UsageErrorsExitTwo) {
 }
 
 TEST(Executable, VerifyMissingPathIsInputError) {
-  const ProcessResult r = run_process({liquefy_executable().string(), "verify", "/no/such/case.toml"});
+  const ProcessResult r =
+      run_process({liquefy_executable().string(), "verify", "/no/such/case.toml"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("/no/such/case.toml"), std::string::npos) << r.err;
 }

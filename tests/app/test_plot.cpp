@@ -19,18 +19,20 @@ class Plot : public ::testing::Test {
     }
   }
   fs::path make_run(const fs::path& out, double p0_kpa) {
-    write_text(dir / "c.toml", "[series]\ne0 = 0.7\nrows = 20\np0_kpa = " + std::to_string(p0_kpa) + "\n");
+    write_text(dir / "c.toml",
+               "[series]\ne0 = 0.7\nrows = 20\np0_kpa = " + std::to_string(p0_kpa) + "\n");
     std::ostringstream sink;
-    const auto outcome = run_case(*find_case_command("series"),
-                                  CaseRunRequest{.case_file = dir / "c.toml", .out_dir = out, .quiet = true},
-                                  sink, sink);
+    const auto outcome = run_case(
+        *find_case_command("series"),
+        CaseRunRequest{.case_file = dir / "c.toml", .out_dir = out, .quiet = true}, sink, sink);
     EXPECT_EQ(outcome.exit_code, kExitOk) << sink.str();
     return out;
   }
   ProcessResult plot(std::vector<std::string> args) {
     args.insert(args.begin(), {liquefy_executable().string(), "plot"});
-    return run_process(args, {"LIQUEFY_FIGURES_PATH=" + (source_dir() / "tests/app/fixtures/figures").string(),
-                              "LIQUEFY_PYTHON_DIR=" + (source_dir() / "python").string()});
+    return run_process(
+        args, {"LIQUEFY_FIGURES_PATH=" + (source_dir() / "tests/app/fixtures/figures").string(),
+               "LIQUEFY_PYTHON_DIR=" + (source_dir() / "python").string()});
   }
   static void expect_png(const fs::path& file) {
     ASSERT_TRUE(fs::is_regular_file(file)) << file;
@@ -46,7 +48,8 @@ TEST_F(Plot, ResultsFolderRendersItsDeclaredFigures) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   expect_png(run / "figures" / "pressure_history.png");
   expect_png(run / "figures" / "void_ratio.png");
-  EXPECT_NE(r.out.find((run / "figures" / "pressure_history.png").string()), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find((run / "figures" / "pressure_history.png").string()), std::string::npos)
+      << r.out;
   // No temporary left behind.
   for (const auto& entry : fs::directory_iterator(run / "figures")) {
     EXPECT_EQ(entry.path().extension(), ".png") << entry.path();

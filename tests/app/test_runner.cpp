@@ -14,7 +14,9 @@ namespace {
 namespace fs = std::filesystem;
 
 /// A valid series case followed by `extra` (checks, [reduced], ...).
-std::string fmt_case(const std::string& extra) { return "[series]\ne0 = 0.7\n" + extra; }
+std::string fmt_case(const std::string& extra) {
+  return "[series]\ne0 = 0.7\n" + extra;
+}
 
 struct RunResult {
   CaseRunOutcome outcome;
@@ -24,17 +26,24 @@ struct RunResult {
 
 class Runner : public ::testing::Test {
  protected:
+  /// One fresh run of `case_text` into out_dir (an earlier run's folder is removed first:
+  /// the runner refuses to mix runs).
   RunResult run(const std::string& case_text, std::vector<std::string> overrides = {},
-          bool reduced = false) {
+                bool reduced = false) {
     write_text(case_file, case_text);
+    fs::remove_all(out_dir);
     return run_file(case_file, out_dir, std::move(overrides), reduced);
   }
-  RunResult run_file(const fs::path& file, const fs::path& out, std::vector<std::string> overrides = {},
-               bool reduced = false, const CaseCommand& command = series_command()) {
+  RunResult run_file(const fs::path& file, const fs::path& out,
+                     std::vector<std::string> overrides = {}, bool reduced = false,
+                     const CaseCommand& command = series_command()) {
     std::ostringstream out_stream;
     std::ostringstream err_stream;
-    CaseRunRequest request{.case_file = file, .overrides = std::move(overrides), .out_dir = out,
-                           .quiet = false, .reduced = reduced};
+    CaseRunRequest request{.case_file = file,
+                           .overrides = std::move(overrides),
+                           .out_dir = out,
+                           .quiet = false,
+                           .reduced = reduced};
     RunResult r;
     r.outcome = run_case(command, request, out_stream, err_stream);
     r.out = out_stream.str();
@@ -47,10 +56,12 @@ class Runner : public ::testing::Test {
     EXPECT_EQ(r.outcome.status, io::RunStatus::failed);
     EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    for (const std::string& f : fragments) EXPECT_NE(r.err.find(f), std::string::npos) << f << " in: " << r.err;
+    for (const std::string& f : fragments)
+      EXPECT_NE(r.err.find(f), std::string::npos) << f << " in: " << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
-    EXPECT_FALSE(fs::exists(out_dir / "series.csv"));
-    EXPECT_FALSE(fs::exists(out_dir / "checks.json"));
+    // Bad input leaves no results folder, wherever it was found.
+    EXPECT_FALSE(fs::exists(out_dir)) << out_dir;
+    EXPECT_TRUE(r.outcome.out_dir.empty());
   }
 
   TempDir dir;
@@ -75,7 +86,7 @@ TEST_F(Runner, RunJsonRecordsResolvedCaseWithDefaultsAndOverrides) {
   EXPECT_EQ(run["error"], "");
   EXPECT_DOUBLE_EQ(run["case"]["series"]["e0"].get<double>(), 0.7);
   EXPECT_DOUBLE_EQ(run["case"]["series"]["p0_kpa"].get<double>(), 200.0);  // the override
-  EXPECT_EQ(run["case"]["series"]["rows"].get<long long>(), 5);             // a default
+  EXPECT_EQ(run["case"]["series"]["rows"].get<long long>(), 5);            // a default
   EXPECT_EQ(run["overrides"], nlohmann::json::array({"series.p0_kpa=200"}));
   EXPECT_EQ(run["summary"]["rows"], 5);
   const double wall = run["wall_time_s"].get<double>();
@@ -108,9 +119,6 @@ TEST_F(Runner, MalformedTomlNamesFileAndLine) {
 TEST_F(Runner, UnknownKeySuggestsTheKnownOne) {
   const RunResult r = run("[series]\ne0 = 0.7\nrowz = 3\n");
   expect_input_error(r, {"series.rowz", "did you mean 'rows'"});
-  EXPECT_EQ(read_json(out_dir / "run.json")["status"], "failed");
-  EXPECT_NE(read_json(out_dir / "run.json")["error"].get<std::string>().find("rowz"),
-            std::string::npos);
 }
 
 TEST_F(Runner, WrongTypeNamesKeyAndValue) {
@@ -164,8 +172,9 @@ TEST_F(Runner, SetOverrideWithUnknownKeyOrBadValueIsInputError) {
 }
 
 TEST_F(Runner, ReducedOverridesApplyOnlyOnRequestAndSetWins) {
-  const std::string text = "[series]\ne0 = 0.7\nrows = 8\n[reduced]\nset = [\"series.rows=2\", "
-                           "\"series.p0_kpa=50\"]\n";
+  const std::string text =
+      "[series]\ne0 = 0.7\nrows = 8\n[reduced]\nset = [\"series.rows=2\", "
+      "\"series.p0_kpa=50\"]\n";
   ASSERT_EQ(run(text).outcome.exit_code, kExitOk);
   EXPECT_EQ(read_csv(out_dir / "series.csv").size(), 9u);
 
@@ -192,8 +201,11 @@ TEST_F(Runner, CommandKeyMustMatchTheCommand) {
   expect_input_error(wrong, {"liquefy lab", "liquefy series"});
 }
 
-CaseCommand throwing_command(std::function<void()> body) {
+/// The series command whose handler runs `body`; without read_case (the handler reads the
+/// case) unless `reads_case_first`.
+CaseCommand throwing_command(std::function<void()> body, bool reads_case_first = false) {
   CaseCommand c = series_command();
+  if (!reads_case_first) c.read_case = nullptr;
   c.run = [body](RunContext& context) {
     context.case_file.root().accept_all();
     body();
@@ -209,16 +221,23 @@ TEST_F(Runner, HandlerExceptionsAreReportedNeverEscape) {
     std::string message;
   };
   const std::vector<Case> cases{
-      {[] { throw Error(ErrorKind::numerical, "integration diverged"); }, 1, "integration diverged"},
-      {[] { throw std::runtime_error("plain failure"); }, 1, "plain failure"},
+      {[] { throw Error(ErrorKind::numerical, "integration diverged"); }, 1,
+       "integration diverged"},
+      {[] { throw std::runtime_error("plain failure"); }, 1, "internal error: plain failure"},
       {[] { throw std::bad_alloc(); }, 1, "out of memory"},
-      {[] { throw 42; }, 1, "unknown error"},
+      {[] { throw 42; }, 1, "internal error"},
       {[] { throw input_error("bad initial state"); }, 2, "bad initial state"},
   };
   for (const Case& c : cases) {
+    fs::remove_all(out_dir);
     const RunResult r = run_file(case_file, out_dir, {}, false, throwing_command(c.body));
     EXPECT_EQ(r.outcome.exit_code, c.exit_code) << c.message;
     EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    if (c.exit_code == kExitInputError) {
+      // Found by the handler or not, bad input leaves no folder behind.
+      EXPECT_FALSE(fs::exists(out_dir));
+      continue;
+    }
     const nlohmann::json run = read_json(out_dir / "run.json");
     EXPECT_EQ(run["status"], "failed");
     EXPECT_NE(run["error"].get<std::string>().find(c.message), std::string::npos);
@@ -244,12 +263,109 @@ TEST_F(Runner, QuietPrintsNothingOnSuccess) {
   write_text(case_file, "[series]\ne0 = 0.7\n");
   std::ostringstream out;
   std::ostringstream err;
-  const auto outcome = run_case(series_command(),
-                                CaseRunRequest{.case_file = case_file, .out_dir = out_dir, .quiet = true},
-                                out, err);
+  const auto outcome =
+      run_case(series_command(),
+               CaseRunRequest{.case_file = case_file, .out_dir = out_dir, .quiet = true}, out, err);
   EXPECT_EQ(outcome.exit_code, kExitOk);
   EXPECT_TRUE(out.str().empty()) << out.str();
   EXPECT_TRUE(err.str().empty()) << err.str();
+}
+
+TEST_F(Runner, ReusedOutputFolderIsRefusedUnlessForcedAndForceEmptiesIt) {
+  ASSERT_EQ(run("[series]\ne0 = 0.7\n").outcome.exit_code, kExitOk);
+  fs::create_directories(out_dir / "member-00");
+  write_text(out_dir / "member-00" / "stale.csv", "old\n");
+  write_text(out_dir / "sweep.csv", "old\n");
+  write_text(case_file, "[series]\ne0 = 0.6\n");
+  const RunResult refused = run_file(case_file, out_dir);
+  EXPECT_EQ(refused.outcome.exit_code, kExitInputError);
+  EXPECT_NE(refused.err.find("holds another run's results"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("--force"), std::string::npos) << refused.err;
+  // Refusing touched nothing: the earlier run is intact.
+  EXPECT_EQ(read_json(out_dir / "run.json")["case"]["series"]["e0"], 0.7);
+  EXPECT_TRUE(fs::exists(out_dir / "sweep.csv"));
+
+  std::ostringstream out, err;
+  const auto forced = run_case(
+      series_command(),
+      CaseRunRequest{.case_file = case_file, .out_dir = out_dir, .quiet = true, .force = true}, out,
+      err);
+  ASSERT_EQ(forced.exit_code, kExitOk) << err.str();
+  EXPECT_EQ(read_json(out_dir / "run.json")["case"]["series"]["e0"], 0.6);
+  EXPECT_FALSE(fs::exists(out_dir / "sweep.csv"));
+  EXPECT_FALSE(fs::exists(out_dir / "member-00"));
+  EXPECT_TRUE(fs::exists(out_dir / "series.csv"));
+}
+
+TEST_F(Runner, ForceNeverEmptiesAFolderThatIsNotARun) {
+  fs::create_directories(out_dir);
+  write_text(out_dir / "thesis.tex", "precious\n");
+  write_text(case_file, "[series]\ne0 = 0.7\n");
+  std::ostringstream out, err;
+  const auto r =
+      run_case(series_command(),
+               CaseRunRequest{.case_file = case_file, .out_dir = out_dir, .force = true}, out, err);
+  EXPECT_EQ(r.exit_code, kExitInputError);
+  EXPECT_NE(err.str().find("holds no run.json"), std::string::npos) << err.str();
+  EXPECT_EQ(read_text(out_dir / "thesis.tex"), "precious\n");
+  // An empty existing folder is fine without --force.
+  fs::remove_all(out_dir);
+  fs::create_directories(out_dir);
+  EXPECT_EQ(run_file(case_file, out_dir).outcome.exit_code, kExitOk);
+}
+
+TEST_F(Runner, InputErrorInAnExistingEmptyFolderLeavesItEmpty) {
+  fs::create_directories(out_dir);
+  write_text(case_file, "[series]\ne0 = 0.7\n");
+  const RunResult r = run_file(case_file, out_dir, {}, false,
+                               throwing_command([] { throw input_error("bad initial state"); }));
+  EXPECT_EQ(r.outcome.exit_code, kExitInputError);
+  ASSERT_TRUE(fs::is_directory(out_dir));
+  EXPECT_TRUE(fs::is_empty(out_dir));
+}
+
+// Once the case has been read in full (read_case), an input error is one the computation
+// met, e.g. a CSR the material cannot reach: the partial results stay, marked failed.
+TEST_F(Runner, InputErrorMetByTheComputationKeepsTheFolder) {
+  write_text(case_file, "[series]\ne0 = 0.7\n");
+  const RunResult r = run_file(case_file, out_dir, {}, false,
+                               throwing_command([] { throw input_error("did not reach the csr"); },
+                                                /*reads_case_first=*/true));
+  EXPECT_EQ(r.outcome.exit_code, kExitInputError);
+  EXPECT_EQ(r.outcome.out_dir, out_dir);
+  EXPECT_EQ(read_json(out_dir / "run.json")["status"], "failed");
+  EXPECT_NE(read_json(out_dir / "run.json")["error"].get<std::string>().find("did not reach"),
+            std::string::npos);
+}
+
+TEST_F(Runner, TypoIsReportedInsteadOfTheErrorItCaused) {
+  write_text(case_file, "[series]\ne0 = 0.7\ncsrr = 0.1\n");
+  CaseCommand c = series_command();
+  c.read_case = nullptr;
+  c.run = [](RunContext& context) {
+    auto series = context.case_file.root().table("series");
+    (void)series.real("e0", io::Range::positive());
+    if (!series.has("csr")) throw series.error("e0", "needs an ending or a reversal rule");
+  };
+  const RunResult r = run_file(case_file, out_dir, {}, false, c);
+  expect_input_error(r, {"sample.toml:3:1", "series.csrr", "did you mean 'csr'"});
+  EXPECT_EQ(r.err.find("ending"), std::string::npos) << r.err;
+}
+
+TEST_F(Runner, SuspiciousValuesWarnOnStderrInTheSummaryAndRunJson) {
+  const RunResult r = run("[series]\ne0 = 0.7\np0_kpa = 5000\n");
+  ASSERT_EQ(r.outcome.exit_code, kExitOk) << r.err;
+  EXPECT_NE(r.err.find("warning: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("series.p0_kpa' = 5000: outside the usual range [1, 1000]"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.out.find("1 warning (run.json)"), std::string::npos) << r.out;
+  const nlohmann::json run_json = read_json(out_dir / "run.json");
+  ASSERT_EQ(run_json["warnings"].size(), 1u);
+  EXPECT_NE(run_json["warnings"][0].get<std::string>().find("not a soil stress"),
+            std::string::npos);
+  EXPECT_TRUE(read_json(out_dir / "run.json")["warnings"].is_array());
+  EXPECT_EQ(run("[series]\ne0 = 0.7\n").out.find("warning"), std::string::npos);
 }
 
 TEST(RunnerPaths, DefaultOutputFolderIsRunsCaseTimestamp) {
@@ -257,16 +373,18 @@ TEST(RunnerPaths, DefaultOutputFolderIsRunsCaseTimestamp) {
                     std::chrono::minutes{6} + std::chrono::seconds{7};
   EXPECT_EQ(timestamp_for_path(when), "20260304-050607");
   const fs::path p = default_out_dir("triaxial", std::chrono::system_clock::now());
-  EXPECT_TRUE(contains_regex(p.string(), "^runs/triaxial-[0-9]{8}-[0-9]{6}(-[0-9]+)?$"))
-      << p;
+  EXPECT_TRUE(contains_regex(p.string(), "^runs/triaxial-[0-9]{8}-[0-9]{6}(-[0-9]+)?$")) << p;
 }
 
 TEST(Registry, CommandsAreSortedAndFoundByName) {
-  register_case_command(CaseCommand{.name = "zz-test", .description = "", .result_type = "", .run = {}});
-  register_case_command(CaseCommand{.name = "aa-test", .description = "", .result_type = "", .run = {}});
+  register_case_command(
+      CaseCommand{.name = "zz-test", .description = "", .result_type = "", .run = {}});
+  register_case_command(
+      CaseCommand{.name = "aa-test", .description = "", .result_type = "", .run = {}});
   const auto& commands = case_commands();
-  EXPECT_TRUE(std::is_sorted(commands.begin(), commands.end(),
-                             [](const CaseCommand& a, const CaseCommand& b) { return a.name < b.name; }));
+  EXPECT_TRUE(
+      std::is_sorted(commands.begin(), commands.end(),
+                     [](const CaseCommand& a, const CaseCommand& b) { return a.name < b.name; }));
   ASSERT_NE(find_case_command("zz-test"), nullptr);
   EXPECT_EQ(find_case_command("zz-test")->name, "zz-test");
   EXPECT_EQ(find_case_command("missing"), nullptr);
@@ -330,7 +448,7 @@ TEST_F(Checks, PassingChecksWriteChecksJsonAndExitZero) {
 TEST_F(Checks, FailedOrUnreachedCheckExitsThree) {
   const RunResult r = run(fmt_case(
       "[[check]]\nname = \"too high\"\nquantity = \"final.p_kpa\"\nmin = 200\n"
-      "[[check]]\nname = \"never reached\"\nquantity = \"stage.0.cycles_to_liquefaction\"\nmin = 1\n"));
+      "[[check]]\nname = \"never reached\"\nquantity = \"stage.0.gamma_sa.3\"\nmin = 1\n"));
   EXPECT_EQ(r.outcome.exit_code, kExitChecksFailed) << r.err;
   EXPECT_EQ(r.outcome.checks_failed, 2);
   EXPECT_NE(r.err.find("check failed: too high"), std::string::npos) << r.err;
@@ -354,17 +472,34 @@ TEST_F(Checks, CurveCheckAgainstReferenceColumns) {
   write_text(dir / "good.csv", good);
   write_text(dir / "shifted.csv", shifted);
   auto curve = [](const std::string& reference) {
-    return "[[check]]\nname = \"curve\"\nkind = \"curve\"\nresults = \"series.csv\"\nx = \"time_s\"\n"
-           "y = \"p_kpa\"\nreference = \"" + reference + "\"\nrel_tol = 0.01\n";
+    return "[[check]]\nname = \"curve\"\nkind = \"curve\"\nresults = \"series.csv\"\nx = "
+           "\"time_s\"\n"
+           "y = \"p_kpa\"\nreference = \"" +
+           reference + "\"\nrel_tol = 0.01\n";
   };
   EXPECT_EQ(run(fmt_case(curve("good.csv"))).outcome.exit_code, kExitOk);
   EXPECT_EQ(run(fmt_case(curve("shifted.csv"))).outcome.exit_code, kExitChecksFailed);
 }
 
 TEST_F(Checks, MalformedCheckIsInputErrorBeforeAnyComputation) {
-  const RunResult r = run(fmt_case("[[check]]\nname = \"x\"\nquantity = \"final.p_kpa\"\nmin = 1\nmaxx = 3\n"));
+  const RunResult r =
+      run(fmt_case("[[check]]\nname = \"x\"\nquantity = \"final.p_kpa\"\nmin = 1\nmaxx = 3\n"));
   expect_input_error(r, {"check.0.maxx", "did you mean"});
   EXPECT_FALSE(fs::exists(out_dir));
+}
+
+TEST_F(Checks, CheckOnAQuantityThatDoesNotExistIsAnInputErrorListingTheAvailableOnes) {
+  const RunResult r =
+      run(fmt_case("[[check]]\nname = \"typo\"\nquantity = \"final.p_kap\"\nmin = 1\n"));
+  expect_input_error(r, {"sample.toml:5:", "check.0.quantity", "\"final.p_kap\"",
+                         "did you mean 'final.p_kpa'", "final.e"});
+  // Pattern names: any index matches <n>, anything else does not.
+  EXPECT_EQ(run(fmt_case("[[check]]\nname = \"n\"\nquantity = \"stage.0.gamma_sa.12\"\nmin = 1\n"))
+                .outcome.exit_code,
+            kExitChecksFailed);  // known but never reached
+  EXPECT_EQ(run(fmt_case("[[check]]\nname = \"n\"\nquantity = \"stage.0.gamma_sa.x\"\nmin = 1\n"))
+                .outcome.exit_code,
+            kExitInputError);
 }
 
 TEST_F(Checks, FullOnlyChecksAreSkippedInReducedRuns) {

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <thread>
 
+#include "core/cancel.hpp"
 #include "support.hpp"
 
 extern char** environ;
@@ -17,38 +18,49 @@ namespace liquefy::app::testing {
 namespace {
 namespace fs = std::filesystem;
 
-TEST(Signal, InterruptedRunLeavesFinalizedCsvAndInterruptedManifest) {
+/// A child running `case_text` through the series command, started and waited for.
+struct Child {
   TempDir dir;
-  const fs::path case_file = dir / "long.toml";
-  write_text(case_file, "[series]\ne0 = 0.7\nrows = 100000\ndelay_ms = 2\n");
-  const fs::path out = dir / "out";
-
-  std::vector<std::string> args_storage{fs::read_symlink("/proc/self/exe").string(),
-                                        "--child-run", case_file.string(), out.string()};
-  std::vector<char*> args;
-  for (std::string& s : args_storage) args.push_back(s.data());
-  args.push_back(nullptr);
+  fs::path out = dir / "out";
+  fs::path partial = out / "series.csv.partial";
   pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ), 0);
 
-  // Wait until the child is demonstrably inside the handler: rows are being written.
-  const fs::path partial = out / "series.csv.partial";
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  bool writing = false;
-  while (std::chrono::steady_clock::now() < deadline) {
-    std::error_code ec;
-    if (fs::exists(partial, ec) && fs::file_size(partial, ec) > 200) {
-      writing = true;
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  explicit Child(const std::string& case_text) {
+    const fs::path case_file = dir / "long.toml";
+    write_text(case_file, case_text);
+    std::vector<std::string> args_storage{fs::read_symlink("/proc/self/exe").string(),
+                                          "--child-run", case_file.string(), out.string()};
+    std::vector<char*> args;
+    for (std::string& s : args_storage) args.push_back(s.data());
+    args.push_back(nullptr);
+    if (posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) pid = 0;
   }
-  ASSERT_TRUE(writing) << "the child never started writing " << partial;
-  ASSERT_EQ(::kill(pid, SIGINT), 0);
-  int status = 0;
-  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFEXITED(status)) << "child died from signal " << WTERMSIG(status);
-  EXPECT_EQ(WEXITSTATUS(status), 130);
+  /// Until the child is demonstrably inside the handler: rows are being written.
+  bool wait_until_writing() const {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (std::chrono::steady_clock::now() < deadline) {
+      std::error_code ec;
+      if (fs::exists(partial, ec) && fs::file_size(partial, ec) > 200) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  }
+  /// Exit code (128 + signal when killed by one).
+  int wait() const {
+    int status = 0;
+    if (::waitpid(pid, &status, 0) != pid) return -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+};
+
+TEST(Signal, InterruptedRunLeavesFinalizedCsvAndInterruptedManifest) {
+  Child child("[series]\ne0 = 0.7\nrows = 100000\ndelay_ms = 2\n");
+  ASSERT_NE(child.pid, 0);
+  const fs::path& out = child.out;
+  const fs::path& partial = child.partial;
+  ASSERT_TRUE(child.wait_until_writing()) << "the child never started writing " << partial;
+  ASSERT_EQ(::kill(child.pid, SIGINT), 0);
+  EXPECT_EQ(child.wait(), 130);
 
   const nlohmann::json run = read_json(out / "run.json");
   EXPECT_EQ(run["status"], "interrupted");
@@ -72,6 +84,36 @@ TEST(Signal, InterruptedRunLeavesFinalizedCsvAndInterruptedManifest) {
   EXPECT_LT(rows.size() - 1, 100000u);
   // Checks are not evaluated on an interrupted run.
   EXPECT_FALSE(fs::exists(out / "checks.json"));
+}
+
+// `timeout -s INT` signals the child and then its process group: the same signal twice in a
+// row. Neither that nor a second Ctrl-C while the output is being finalised may lose it.
+TEST(Signal, RepeatedSignalDuringFinalisationStillFinalises) {
+  Child child("[series]\ne0 = 0.7\nrows = 100000\ndelay_ms = 2\nfinalise_ms = 800\n");
+  ASSERT_NE(child.pid, 0);
+  ASSERT_TRUE(child.wait_until_writing());
+  ASSERT_EQ(::kill(child.pid, SIGINT), 0);
+  ASSERT_EQ(::kill(child.pid, SIGINT), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // now inside the pause
+  ASSERT_EQ(::kill(child.pid, SIGTERM), 0);
+  EXPECT_EQ(child.wait(), 130);
+  EXPECT_EQ(read_json(child.out / "run.json")["status"], "interrupted");
+  EXPECT_FALSE(fs::exists(child.partial));
+  EXPECT_TRUE(fs::exists(child.out / "series.csv"));
+}
+
+// A repeat well after the first signal means "stop now": the run says in its exit code that
+// it could not finalise, and its folder shows it (run.json still running, the .partial file).
+TEST(Signal, LateRepeatStopsAtOnceWithTheAbandonedExitCode) {
+  Child child("[series]\ne0 = 0.7\nrows = 100000\ndelay_ms = 2\nfinalise_ms = 20000\n");
+  ASSERT_NE(child.pid, 0);
+  ASSERT_TRUE(child.wait_until_writing());
+  ASSERT_EQ(::kill(child.pid, SIGINT), 0);
+  std::this_thread::sleep_for(std::chrono::duration<double>(cancel::kRepeatGraceSeconds + 0.5));
+  ASSERT_EQ(::kill(child.pid, SIGINT), 0);
+  EXPECT_EQ(child.wait(), kExitAbandoned);
+  EXPECT_EQ(read_json(child.out / "run.json")["status"], "running");
+  EXPECT_TRUE(fs::exists(child.partial));
 }
 
 }  // namespace

@@ -67,7 +67,8 @@ TEST(CaseFile, IntegersAcceptedAsRealsAndIntegralFloatsAsIntegers) {
   EXPECT_DOUBLE_EQ(root.real("a", Range::any()), 3.0);
   EXPECT_EQ(root.integer("n", 0, 100000), 1000);
   Error e = expect_input_error([&] { root.integer("m", 0, 10); });
-  EXPECT_NE(std::string(e.what()).find("expected an integer, found number"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("expected an integer, found number"), std::string::npos)
+      << e.what();
 }
 
 TEST(CaseFile, OutOfRangeNamesFileLineKeyValueAndRange) {
@@ -80,7 +81,8 @@ TEST(CaseFile, OutOfRangeNamesFileLineKeyValueAndRange) {
   EXPECT_EQ(e.context().key, "material.nu");
   EXPECT_EQ(e.context().value, "0.7");
   EXPECT_EQ(e.context().allowed, "[0, 0.5)");
-  EXPECT_STREQ(e.what(), "bad.toml:2:6: key 'material.nu' = 0.7: value out of range (allowed: [0, 0.5))");
+  EXPECT_STREQ(e.what(),
+               "bad.toml:2:6: key 'material.nu' = 0.7: value out of range (allowed: [0, 0.5))");
 }
 
 TEST(CaseFile, FirstExampleValueIsWithinRange) {
@@ -192,11 +194,10 @@ TEST(CaseFile, MissingFileNamesThePath) {
 }
 
 TEST(CaseFile, LoadReadsFileAndResolvesPathsRelativeToIt) {
-  const auto dir = std::filesystem::temp_directory_path() / ("liquefy_io_case_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("liquefy_io_case_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  {
-    std::ofstream(dir / "c.toml") << "reference = \"ref/a.csv\"\nabs = \"/tmp/x.csv\"\n";
-  }
+  { std::ofstream(dir / "c.toml") << "reference = \"ref/a.csv\"\nabs = \"/tmp/x.csv\"\n"; }
   CaseFile file = CaseFile::load(dir / "c.toml", {});
   TableReader root = file.root();
   EXPECT_EQ(root.path("reference"), dir / "ref/a.csv");
@@ -206,10 +207,10 @@ TEST(CaseFile, LoadReadsFileAndResolvesPathsRelativeToIt) {
 }
 
 TEST(CaseFile, OverridesParseAsTomlOrBareString) {
-  CaseFile file = CaseFile::parse(kCase, "demo.toml",
-                                  {"material.nu=0.3", "material.preset=ottawa-f65", "stage.1.csr=0.35",
-                                   "solver.steps=200", "solver.flags=[1,2]", "solver.on=true",
-                                   "solver.label=\"quoted text\""});
+  CaseFile file = CaseFile::parse(
+      kCase, "demo.toml",
+      {"material.nu=0.3", "material.preset=ottawa-f65", "stage.1.csr=0.35", "solver.steps=200",
+       "solver.flags=[1,2]", "solver.on=true", "solver.label=\"quoted text\""});
   TableReader root = file.root();
   TableReader mat = root.table("material");
   EXPECT_DOUBLE_EQ(mat.real("nu", Range::any()), 0.3);
@@ -307,9 +308,11 @@ TEST(CaseFile, UnknownTableIsShownInlineAndShortened) {
   root.optional_table("material");
   root.table("data").accept_all();
   Error e = expect_input_error([&] { root.finish(); });
-  EXPECT_EQ(e.context().key, "materail");
-  EXPECT_EQ(e.context().value, "{ nu = 0.3, preset = \"toyoura\" }");
-  EXPECT_NE(std::string(e.what()).find("did you mean 'material'?"), std::string::npos) << e.what();
+  // A table is named as it is written, not quoted as a value.
+  EXPECT_EQ(e.context().line, 1);
+  EXPECT_NE(std::string(e.what()).find("unknown table [materail]; did you mean [material]?"),
+            std::string::npos)
+      << e.what();
   EXPECT_LE(file.root().context("data").value.size(), 83u);
 }
 
@@ -336,6 +339,136 @@ TEST(ClosestMatch, EditDistanceSuggestions) {
   EXPECT_EQ(closest_match("Preset", {"preset"}), "preset");
   EXPECT_EQ(closest_match("xyz", {"nu", "e0"}), "");
   EXPECT_EQ(closest_match("a", {}), "");
+}
+
+// Every number read is finite: inf and nan are never inside a Range, whatever its bounds.
+TEST(CaseFile, InfinityAndNanAreRejectedEverywhere) {
+  CaseFile file =
+      CaseFile::parse("a = inf\nb = -inf\nc = nan\nd = [1.0, inf]\ne = 1e308\n", "t.toml", {});
+  TableReader root = file.root();
+  for (const char* key : {"a", "b", "c"}) {
+    Error e = expect_input_error([&] { root.real(key, Range::any()); });
+    EXPECT_NE(std::string(e.what()).find("not a finite number"), std::string::npos) << e.what();
+    expect_input_error([&] { root.real(key, Range::positive(), 1.0); });
+  }
+  Error e = expect_input_error([&] { root.reals("d", Range::any()); });
+  EXPECT_EQ(e.context().key, "d[1]");
+  EXPECT_DOUBLE_EQ(root.real("e", Range::any()), 1e308);
+  EXPECT_FALSE(Range::any().contains(std::numeric_limits<double>::infinity()));
+  EXPECT_FALSE(Range::at_least(0).contains(std::numeric_limits<double>::quiet_NaN()));
+}
+
+// inf means "off" only where a range admits it; it then survives into the resolved case as
+// "inf" (JSON has no infinity; null would read as "missing").
+TEST(CaseFile, InfinityOnlyWhereAdmittedAndKeptInTheResolvedCase) {
+  CaseFile file = CaseFile::parse("tol = inf\n", "t.toml", {});
+  auto root = file.root();
+  EXPECT_EQ(root.real("tol", Range::positive().or_infinite()),
+            std::numeric_limits<double>::infinity());
+  EXPECT_EQ(
+      root.real("off", Range::positive().or_infinite(), std::numeric_limits<double>::infinity()),
+      std::numeric_limits<double>::infinity());
+  const auto resolved = nlohmann::json::parse(file.resolved_json());
+  EXPECT_EQ(resolved["tol"], "inf");
+  EXPECT_EQ(resolved["off"], "inf");
+  EXPECT_FALSE(Range::positive().or_infinite().contains(-std::numeric_limits<double>::infinity()));
+  EXPECT_FALSE(Range::positive().or_infinite().contains(std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_EQ(Range::positive().or_infinite().describe(), "> 0, or inf (off)");
+}
+
+// A typo in a table that declares its keys is reported before any value is looked at, even
+// when a value of the same table is also wrong.
+TEST(CaseFile, DeclaredKeysReportTyposBeforeValues) {
+  CaseFile file = CaseFile::parse("[[stage]]\ncsrr = 0.1\ncsr = 7\n", "t.toml", {});
+  TableReader stage = file.root().tables("stage")[0];
+  Error e = expect_input_error([&] { stage.expect_keys({"type", "csr", "max_cycles"}); });
+  EXPECT_EQ(e.context().key, "stage.0.csrr");
+  EXPECT_EQ(e.context().line, 2);
+  EXPECT_NE(std::string(e.what()).find("unknown key; did you mean 'csr'?"), std::string::npos)
+      << e.what();
+  // Declared but unread keys are still refused by finish() (another variant's key).
+  CaseFile other = CaseFile::parse("csr = 0.1\n", "t.toml", {});
+  TableReader root = other.root();
+  EXPECT_NO_THROW(root.expect_keys({"csr", "q_amplitude_kpa"}));
+  expect_input_error([&] { root.finish(); });
+}
+
+// After another error, an unread key one edit from a key a reader looked for in vain is
+// the error to report: "csrr" hides behind "needs an ending rule" otherwise.
+TEST(CaseFile, LikelyTypoFindsMisspeltKeysAndTables) {
+  CaseFile file = CaseFile::parse(
+      "[intial]\nvoid_ration = 0.7\n[[stage]]\ntype = \"simple_shear\"\ncsrr = 0.1\n"
+      "max_cycles = 3\n",
+      "t.toml", {});
+  TableReader root = file.root();
+  EXPECT_FALSE(root.optional_table("initial"));
+  auto stage = root.tables("stage")[0];
+  (void)stage.choice("type", {"simple_shear"});
+  EXPECT_FALSE(stage.has("csr"));
+  // max_cycles is legal but not read yet (the reading stopped): never a typo.
+  auto typo = file.likely_typo();
+  ASSERT_TRUE(typo);
+  EXPECT_NE(std::string(typo->what()).find("unknown table [intial]; did you mean [initial]?"),
+            std::string::npos)
+      << typo->what();
+  CaseFile only_stage = CaseFile::parse(
+      "[[stage]]\ntype = \"simple_shear\"\ncsrr = 0.1\nmax_cycles = 3\n", "t.toml", {});
+  auto s = only_stage.root().tables("stage")[0];
+  (void)s.choice("type", {"simple_shear"});
+  (void)s.has("csr");
+  typo = only_stage.likely_typo();
+  ASSERT_TRUE(typo);
+  EXPECT_EQ(typo->context().key, "stage.0.csrr");
+  EXPECT_NE(std::string(typo->what()).find("did you mean 'csr'?"), std::string::npos);
+  // Nothing close to an absent key: no typo to report (max_cycles stays legal).
+  CaseFile clean = CaseFile::parse("[[stage]]\ncsr = 0.1\nmax_cycles = 3\n", "t.toml", {});
+  auto c = clean.root().tables("stage")[0];
+  (void)c.real("csr", Range::positive());
+  (void)c.has("max_strain");
+  EXPECT_FALSE(clean.likely_typo());
+}
+
+TEST(CaseFile, MissingRequiredChoiceThrowsAtOnce) {
+  CaseFile file = CaseFile::parse("[[stage]]\ncsr = 0.1\n", "t.toml", {});
+  auto stage = file.root().tables("stage")[0];
+  Error e = expect_input_error([&] { stage.choice("type", {"triaxial", "simple_shear"}); });
+  EXPECT_EQ(e.context().key, "stage.0.type");
+  EXPECT_NE(std::string(e.what()).find("missing required key"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("\"triaxial\""), std::string::npos) << e.what();
+}
+
+TEST(CaseFile, WarningsNameKeyAndValueOnce) {
+  CaseFile file = CaseFile::parse("[initial]\nvoid_ratio = 0.45\n", "t.toml", {});
+  auto initial = file.root().table("initial");
+  const double e = initial.real("void_ratio", Range::positive());
+  initial.warn_outside("void_ratio", e, Range::closed(0.5, 0.9), "below e_min (D_r > 100 %)");
+  initial.warn_outside("void_ratio", e, Range::closed(0.5, 0.9), "below e_min (D_r > 100 %)");
+  initial.warn_outside("void_ratio", e, Range::closed(0.4, 0.9), "never printed");
+  ASSERT_EQ(file.warnings().size(), 1u);
+  EXPECT_EQ(file.warnings()[0],
+            "t.toml:2:14: key 'initial.void_ratio' = 0.45: outside the usual range [0.5, 0.9]: "
+            "below e_min (D_r > 100 %)");
+}
+
+TEST(CaseFile, ReadKeysAndSuggestionsForSweeps) {
+  CaseFile file = CaseFile::parse("[material]\nsf = true\n[[stage]]\ncsr = 0.1\n", "t.toml", {});
+  auto root = file.root();
+  auto material = root.table("material");
+  (void)material.boolean("sf", false);
+  (void)material.real("e0", Range::positive(), 0.7);  // a default counts as read
+  (void)root.tables("stage")[0].real("csr", Range::positive());
+  EXPECT_TRUE(file.was_read("stage.0.csr"));
+  EXPECT_TRUE(file.was_read("material.e0"));
+  EXPECT_FALSE(file.was_read("csr"));
+  (void)material.has("overshooting");
+  EXPECT_FALSE(file.was_read("material.overshooting"));
+  EXPECT_TRUE(file.is_known("material.overshooting"));
+  EXPECT_FALSE(file.is_known("material.undershooting"));
+  EXPECT_EQ(file.suggest_read_key("csr"), "stage.0.csr");
+  EXPECT_EQ(file.suggest_read_key("material.ef"), "material.sf");
+  EXPECT_EQ(file.suggest_read_key("foo"), "");
+  EXPECT_EQ(file.read_keys(), (std::vector<std::string>{"material", "material.sf", "material.e0",
+                                                        "stage", "stage.0.csr"}));
 }
 
 }  // namespace

@@ -17,7 +17,8 @@ using liquefy::io::RunStatus;
 using nlohmann::json;
 
 TEST(RunManifest, WritesParsableManifestWithEverything) {
-  const fs::path dir = fs::temp_directory_path() / ("liquefy_io_manifest_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("liquefy_io_manifest_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   RunManifest m;
   m.command = "lab";

@@ -96,7 +96,8 @@ std::unique_ptr<Element> parse_xml(const std::string& xml) {
 }
 
 std::vector<std::uint8_t> base64_decode(const std::string& text) {
-  static const std::string alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  static const std::string alphabet =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::vector<std::uint8_t> out;
   std::uint32_t buffer = 0;
   int bits = 0;
@@ -201,7 +202,7 @@ TEST(Vtk, AsciiQuadGridWithTensorCellData) {
   EXPECT_EQ(stress->attributes.at("format"), "ascii");
   const auto values = ascii_values(*stress);
   ASSERT_EQ(values.size(), 18u);
-  EXPECT_EQ(values[1], 4.0);   // xy
+  EXPECT_EQ(values[1], 4.0);    // xy
   EXPECT_EQ(values[14], 10.0);  // 2 * yz of the second zone
   EXPECT_EQ(ascii_values(*root->data_array("types")), (std::vector<double>{9, 9}));
   EXPECT_EQ(ascii_values(*root->data_array("displacement_m")).size(), 18u);
@@ -249,14 +250,17 @@ TEST(Vtk, ParaViewReaderAcceptsOurFiles) {
   // on PATH (pyenv); pvpython always does but starts slowly.
   std::string python;
   for (const char* candidate : {"/usr/bin/python3", "python3", "pvpython"}) {
-    const std::string probe = std::string(candidate) + " -c 'import vtkmodules.vtkIOXML, paraview.modules.vtkPVVTKExtensionsIOCore' >/dev/null 2>&1";
+    const std::string probe = std::string(candidate) +
+                              " -c 'import vtkmodules.vtkIOXML, "
+                              "paraview.modules.vtkPVVTKExtensionsIOCore' >/dev/null 2>&1";
     if (std::system(probe.c_str()) == 0) {
       python = candidate;
       break;
     }
   }
   if (python.empty()) GTEST_SKIP() << "vtkmodules (ParaView's Python) not installed";
-  const fs::path dir = fs::temp_directory_path() / ("liquefy_io_vtkread_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("liquefy_io_vtkread_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   particles_and_contacts().write(dir / "binary.vtu", VtkEncoding::base64);
   particles_and_contacts().write(dir / "ascii.vtu", VtkEncoding::ascii);
@@ -288,7 +292,8 @@ c.Update()
 assert c.GetOutputDataObject(0).GetNumberOfPoints() == 3
 print("ok")
 )";
-  const std::string command = python + " " + (dir / "read.py").string() + " " + dir.string() + " 2>&1";
+  const std::string command =
+      python + " " + (dir / "read.py").string() + " " + dir.string() + " 2>&1";
   std::FILE* pipe = ::popen(command.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   std::string output;

@@ -87,7 +87,7 @@ drainage = "undrained"
 q_compression_kpa = 30
 q_extension_kpa = 20
 max_cycles = 4
-stop = { ru = 0.9 }
+stop = { r_u = 0.9 }
 )");
   EXPECT_DOUBLE_EQ(c.test.initial_stress(2, 2), 102e3);
   EXPECT_DOUBLE_EQ(c.test.initial_stress(0, 0), 51e3);
@@ -231,7 +231,7 @@ max_cycles = 2
   const std::string header = csv.substr(0, csv.find('\n'));
   for (const char* column :
        {"step", "stage", "cycle", "eps_xx", "gamma_xz", "sig_xx_kpa", "tau_xz_kpa", "p_kpa",
-        "q_kpa", "eps_a", "eps_v", "eps_q", "void_ratio", "psi", "ru", "l", "substeps"}) {
+        "q_kpa", "eps_a", "eps_v", "eps_q", "void_ratio", "psi", "r_u", "l", "substeps"}) {
     EXPECT_NE(header.find(column), std::string::npos) << column;
   }
   const auto metrics = nlohmann::json::parse(read(dir / "metrics.json"));
@@ -291,7 +291,7 @@ TEST(LabCase, SweepIsIndependentOfTheThreadCount) {
   }
   EXPECT_EQ(read(one / "sweep.csv"), read(two / "sweep.csv"));
   // A larger CSR pulls the pore pressure up faster.
-  EXPECT_GT(a[1].quantities.at("stage.0.max_ru"), a[0].quantities.at("stage.0.max_ru"));
+  EXPECT_GT(a[1].quantities.at("stage.0.max_r_u"), a[0].quantities.at("stage.0.max_r_u"));
 }
 
 }  // namespace
