@@ -905,7 +905,9 @@ const std::vector<std::string>& CaseFile::warnings() const {
   return shared_->warnings;
 }
 
-void CaseFile::add_warning(const std::string& text) { shared_->add_warning(text); }
+void CaseFile::add_warning(const std::string& text) {
+  shared_->add_warning(text);
+}
 
 void CaseFile::on_warning(std::function<void(const std::string&)> sink) {
   shared_->warning_sink = std::move(sink);

@@ -124,29 +124,21 @@ std::vector<SweepMemberCase> read_sweep_members(io::CaseFile& base,
   const auto overrides = sweep_members(axes);
   const std::string text = base.toml_text();
   const std::string name = base.file().string();
-  // Every key must be one the case reads, checked on the case as written: a member's
-  // override of a key nothing reads would otherwise surface as an unknown key of the member.
-  {
-    io::CaseFile probe = io::CaseFile::parse(text, name, {});
-    auto root = probe.root();
-    (void)read_lab_case(root);
-    for (const SweepAxis& axis : axes) {
-      if (probe.is_known(axis.key)) continue;
-      auto sweep = base.root().table("sweep");
-      ErrorContext context = sweep.context(axis.key);
-      const std::string hint = probe.suggest_read_key(axis.key);
-      context.allowed = "a dotted key the case reads, e.g. stage.0.csr or material.sf";
-      throw input_error(
-          hint.empty()
-              ? fmt::format("the sweep key '{}' is not a key this case reads (its members "
-                            "would all be the same case)",
-                            axis.key)
-              : fmt::format("the sweep key '{}' is not a key this case reads; did you mean "
-                            "'{}'?",
-                            axis.key, hint),
-          context);
-    }
-  }
+  // The error for a swept key nothing reads, at its [sweep] entry (which may be a --set).
+  const auto not_read = [&](const SweepAxis& axis, const io::CaseFile& member) {
+    ErrorContext context = base.root().table("sweep").context(axis.key);
+    context.allowed = "a dotted key the case reads, e.g. stage.0.csr or material.sf";
+    std::string hint = member.suggest_read_key(axis.key);
+    if (hint.empty()) hint = base.suggest_read_key(axis.key);
+    return input_error(
+        hint.empty() ? fmt::format("the sweep key '{}' is not a key this case reads (its members "
+                                   "would all be the same case)",
+                                   axis.key)
+                     : fmt::format("the sweep key '{}' is not a key this case reads; did you "
+                                   "mean '{}'?",
+                                   axis.key, hint),
+        context);
+  };
   std::vector<SweepMemberCase> members;
   members.reserve(overrides.size());
   for (std::size_t i = 0; i < overrides.size(); ++i) {
@@ -157,6 +149,15 @@ std::vector<SweepMemberCase> read_sweep_members(io::CaseFile& base,
       root.accept_all();  // keys of the runner ([reduced], [[check]]) were validated on the base
       members.push_back({overrides[i], std::move(lab_case), file.resolved_json(), file.warnings()});
     } catch (const Error& e) {
+      // An override of a key nothing reads shows up as the member's unknown key: it is the
+      // sweep's key that is wrong. (A table the override creates, [integration], is read
+      // only when present: the base not knowing a key proves nothing.)
+      for (const SweepAxis& axis : axes) {
+        if (e.kind() == ErrorKind::input && !base.is_known(axis.key) &&
+            !file.was_read(axis.key)) {
+          throw not_read(axis, file);
+        }
+      }
       const auto typo = e.kind() == ErrorKind::input ? file.likely_typo() : std::nullopt;
       const Error& reported = typo ? *typo : e;
       std::string set;
@@ -165,16 +166,8 @@ std::vector<SweepMemberCase> read_sweep_members(io::CaseFile& base,
                   fmt::format("sweep member {} ({}): {}", i, set.substr(1), reported.message()),
                   reported.context());
     }
-    // A swept value can switch variants (material.model): then the member must still read
-    // the key, or its members would differ only by label.
     for (const SweepAxis& axis : axes) {
-      if (file.was_read(axis.key)) continue;
-      std::string set;
-      for (const auto& o : overrides[i]) set += " --set " + o;
-      ErrorContext context = base.root().table("sweep").context(axis.key);
-      throw input_error(fmt::format("sweep member {} ({}) does not read the swept key '{}'", i,
-                                    set.substr(1), axis.key),
-                        context);
+      if (!file.was_read(axis.key)) throw not_read(axis, file);
     }
   }
   return members;

@@ -53,7 +53,7 @@ def ru_n(results_dir):
     # Within a half-cycle the step count stands in for time: spread each step over its
     # half-cycle so the curve rises continuously instead of in stairs.
     cycle = table["cycle"] + 0.5 * _half_cycle_fraction(table)
-    ax.plot(cycle, table["ru"])
+    ax.plot(cycle, table["r_u"])
     ax.set_xlabel("N (cycles)")
     ax.set_ylabel("$r_u$")
     ax.set_title("excess pore pressure ratio")
