@@ -477,7 +477,7 @@ class TestRunner {
         StepSolution solution = solve(stage, control, guess);
         guess = solution.strain_increment;
         record_step(std::move(solution), stage, start_strain, start_stress, metrics, false);
-        if (stage.stop.ru && ru_ >= *stage.stop.ru) return metrics.finish("stop.ru");
+        if (stage.stop.ru && ru_ >= *stage.stop.ru) return metrics.finish("stop.r_u");
         if (stage.stop.l && liquefaction_factor(state_) >= *stage.stop.l) {
           return metrics.finish("stop.l");
         }

@@ -126,7 +126,9 @@ std::vector<SweepMemberCase> read_sweep_members(io::CaseFile& base,
   const std::string name = base.file().string();
   // The error for a swept key nothing reads, at its [sweep] entry (which may be a --set).
   const auto not_read = [&](const SweepAxis& axis, const io::CaseFile& member) {
-    ErrorContext context = base.root().table("sweep").context(axis.key);
+    const auto sweep = base.root().optional_table("sweep");
+    ErrorContext context = sweep ? sweep->context(axis.key)
+                                 : ErrorContext{.file = base.file().string(), .key = axis.key};
     context.allowed = "a dotted key the case reads, e.g. stage.0.csr or material.sf";
     std::string hint = member.suggest_read_key(axis.key);
     if (hint.empty()) hint = base.suggest_read_key(axis.key);

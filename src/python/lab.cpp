@@ -197,7 +197,7 @@ py::dict run_many(io::CaseFile& file, std::vector<lab::SweepAxis> axes, const st
   py::list list;
   std::string failures;
   for (const auto& member : members) {
-    const char* status = member.done ? "ok" : member.cancelled ? "interrupted" : "failed";
+    const char* status = member.status();
     summary["members"].push_back({{"folder", member.folder},
                                   {"overrides", member.overrides},
                                   {"model", member.model_label},

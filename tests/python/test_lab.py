@@ -122,4 +122,4 @@ def test_not_reached_is_none_never_a_number(dss):
     result = liquefy.lab(dss)
     assert result.stages[0]["cycles_to_initial_liquefaction"] is None
     assert "stage.0.cycles_to_liquefaction" not in result.quantities
-    assert math.isfinite(result.quantities["stage.0.max_ru"])
+    assert math.isfinite(result.quantities["stage.0.max_r_u"])
