@@ -58,7 +58,7 @@ def test_bad_values_raise_with_the_key_value_and_range(dss):
         liquefy.lab(dss)
     assert error.value.key == "stage.0.csr"
     assert error.value.value == "-0.1"
-    assert error.value.allowed == "> 0"
+    assert error.value.allowed == "(0, 1]"
     assert "stage.0.csr" in str(error.value) and "<dict>" not in str(error.value)
 
 
