@@ -355,7 +355,8 @@ class TestRunner {
       }
       // The stage ends at whichever stop criterion comes first (usually long before
       // max_cycles): the progress, and so the ETA, follows the one nearest to its end.
-      if (stage.stop.gamma_sa) fraction_done = std::max(fraction_done, magnitude / *stage.stop.gamma_sa);
+      if (stage.stop.gamma_sa)
+        fraction_done = std::max(fraction_done, magnitude / *stage.stop.gamma_sa);
       if (stage.stop.axial_strain) {
         fraction_done = std::max(fraction_done, std::abs(relative(kZZ)) / *stage.stop.axial_strain);
       }

@@ -155,8 +155,7 @@ std::vector<SweepMemberCase> read_sweep_members(io::CaseFile& base,
       // sweep's key that is wrong. (A table the override creates, [integration], is read
       // only when present: the base not knowing a key proves nothing.)
       for (const SweepAxis& axis : axes) {
-        if (e.kind() == ErrorKind::input && !base.is_known(axis.key) &&
-            !file.was_read(axis.key)) {
+        if (e.kind() == ErrorKind::input && !base.is_known(axis.key) && !file.was_read(axis.key)) {
           throw not_read(axis, file);
         }
       }

@@ -127,14 +127,16 @@ MaterialSpec read_material(const toml::table& material, const toml::table* integ
 
 IntegrationOptions read_integration(io::TableReader t) {
   IntegrationOptions o;
-  o.substep_tolerance = t.real("substep_tolerance", io::Range::positive().or_infinite(), o.substep_tolerance);
+  o.substep_tolerance =
+      t.real("substep_tolerance", io::Range::positive().or_infinite(), o.substep_tolerance);
   o.yield_tolerance = t.real("yield_tolerance", io::Range::positive(), o.yield_tolerance);
   o.low_stress_ratio = t.real("low_stress_ratio", io::Range::positive(), o.low_stress_ratio);
   o.max_substeps = static_cast<int>(t.integer("max_substeps", 1, 1 << 30, o.max_substeps));
   o.max_iterations = static_cast<int>(t.integer("max_iterations", 1, 100000, o.max_iterations));
   o.substep_floor_ratio =
       t.real("substep_floor_ratio", io::Range::non_negative(), o.substep_floor_ratio);
-  o.rotation_tolerance = t.real("rotation_tolerance", io::Range::positive().or_infinite(), o.rotation_tolerance);
+  o.rotation_tolerance =
+      t.real("rotation_tolerance", io::Range::positive().or_infinite(), o.rotation_tolerance);
   o.substepping = t.choice("substepping", {"pressure_rule", "error_controlled"},
                            substepping_name(o.substepping)) == "error_controlled"
                       ? SubsteppingRule::error_controlled
