@@ -1,9 +1,8 @@
-// µs per strain increment of the SANISAND update on the four workloads of issue 3.
-// Each workload's strain-increment history is recorded once by a small driver (drained:
-// lateral stress held by Newton on the tangent; undrained: constant volume; cyclic: reversal
-// at the stress amplitude), then the timed loop replays it: one update per increment, from
-// the initial state, with the cutting plane at ε_s = 1e-3, floor 0.03 p_at, ε_f = 1e-9 set
-// explicitly (kCuttingPlane: the numbers must not move when the defaults do).
+// µs per strain increment of the SANISAND update on seven workloads (workloads.hpp). Each
+// workload's strain-increment history is recorded once by a small driver (drained: lateral
+// stress held by Newton on the tangent; undrained: constant volume; cyclic: reversal at the
+// stress amplitude) with options written out (kCuttingPlane), then the timed loop replays it:
+// one update per increment, from the initial state, under each row's option set.
 // Counters: us_per_increment = CPU time of the replay / increments (the mean); median_us and
 // p90_us = quantiles of the per-increment wall time from a second pass with a steady clock
 // around each update (clock_us = the clock's own median cost, included in them).
@@ -62,8 +61,7 @@ PerIncrement per_increment_cost(const Workload& w, const IntegrationOptions& opt
   return {quantile(cost, 0.5), quantile(cost, 0.9), quantile(overhead, 0.5)};
 }
 
-void replay(benchmark::State& bench, const Workload& w,
-            const IntegrationOptions& options = kCuttingPlane) {
+void replay(benchmark::State& bench, const Workload& w, const IntegrationOptions& options) {
   long long substeps = 0, iterations = 0;
   for (auto _ : bench) {
     SanisandState state = w.start;
@@ -90,16 +88,8 @@ void replay(benchmark::State& bench, const Workload& w,
   bench.counters["clock_us"] = cost.clock_overhead_us;
 }
 
-// ε_s = 1e-2 (drained-curve error 1e-3 instead of 5e-5 against ε_s = 1e-4, see
-// docs/material.md): the cost is dominated by the number of sub-increments.
-const IntegrationOptions kLoose{.substep_tolerance = 1e-2,
-                                .yield_tolerance = 1e-9,
-                                .substep_floor_ratio = 0.03,
-                                .rotation_tolerance = kNoRotationBound,
-                                .kernel = PlasticKernel::cutting_plane};
-// The error-controlled (step-doubling) option at its default tolerance 1e-7, the loosest that
-// is as accurate as the pressure rule on all the cyclic workloads (docs/material.md,
-// "Error-controlled sub-stepping").
+// The error-controlled option (step doubling) at its default tolerance 1e-7, with the cutting
+// plane.
 const IntegrationOptions kErrorControlled{.substep_tolerance = 1e-3,
                                           .yield_tolerance = 1e-9,
                                           .substep_floor_ratio = 0.03,
@@ -107,61 +97,14 @@ const IntegrationOptions kErrorControlled{.substep_tolerance = 1e-3,
                                           .substepping = SubsteppingRule::error_controlled,
                                           .error_tolerance = 1e-7,
                                           .kernel = PlasticKernel::cutting_plane};
-// The midpoint kernel at ε_s = 3e-3 (docs/material.md, "Midpoint kernel"), floor 0.03 p_at:
-// the loosest ε_s at which it is at least as accurate as the former default on all four cyclic
-// workloads of substep_study.
-const IntegrationOptions kMidpoint{.substep_tolerance = 3e-3,
+// The midpoint kernel at the rule its explicit n needs (ε_s 1e-2, θ 0.04, floor 0.01 p_at).
+const IntegrationOptions kMidpoint{.substep_tolerance = 1e-2,
                                    .yield_tolerance = 1e-9,
-                                   .substep_floor_ratio = 0.03,
-                                   .rotation_tolerance = kNoRotationBound,
+                                   .substep_floor_ratio = 0.01,
+                                   .rotation_tolerance = 0.04,
                                    .kernel = PlasticKernel::midpoint};
-// The midpoint kernel at ε_s = 7e-3: within the accuracy bar on the cyclic triaxials and the Sf
-// DSS; on the reference DSS one reversal comes one increment early, as under the former default
-// (path difference 2.15e-3 p0 against 2.12e-3), and the drained curve is 6.8e-5 off ε_s = 1e-4
-// (former default 5.4e-5; docs/material.md).
-const IntegrationOptions kMidpointLoose{.substep_tolerance = 7e-3,
-                                        .yield_tolerance = 1e-9,
-                                        .substep_floor_ratio = 0.03,
-                                        .rotation_tolerance = kNoRotationBound,
-                                        .kernel = PlasticKernel::midpoint};
 
-// The midpoint kernel with the pressure rule loosened to ε_s = 2e-2, tried before the default's
-// 1e-2 (the cyclic triaxials: about one sub-increment per increment since the kernel takes the
-// elastic moduli at the midpoint) and the rotation bound θ in the cone's scale (the simple-shear
-// error: n rotated at the trial), floor 0.01 p_at (docs/material.md, "Sub-increments where they buy
-// accuracy"); the 3e2 row at θ 0.03 and ε_s 5e-2.
-const IntegrationOptions kRotation4e2{.substep_tolerance = 2e-2,
-                                      .yield_tolerance = 1e-9,
-                                      .substep_floor_ratio = 0.01,
-                                      .rotation_tolerance = 0.04,
-                                      .kernel = PlasticKernel::midpoint};
-// The default before the rotation bound (midpoint kernel, ε_s 3e-3, floor 0.01 p_at), named.
-const IntegrationOptions kMidpoint3e3Floor001{.substep_tolerance = 3e-3,
-                                              .yield_tolerance = 1e-9,
-                                              .substep_floor_ratio = 0.01,
-                                              .rotation_tolerance = kNoRotationBound,
-                                              .kernel = PlasticKernel::midpoint};
-const IntegrationOptions kRotation3e2{.substep_tolerance = 5e-2,
-                                      .yield_tolerance = 1e-9,
-                                      .substep_floor_ratio = 0.01,
-                                      .rotation_tolerance = 0.03,
-                                      .kernel = PlasticKernel::midpoint};
-// The default before the relaxed-direction kernel (midpoint, ε_s 1e-2, θ 0.04, floor 0.01 p_at),
-// named; the lagged predictor acts on that kernel, so its row is this one with the option.
-const IntegrationOptions kMidpointRotation{.substep_tolerance = 1e-2,
-                                           .yield_tolerance = 1e-9,
-                                           .substep_floor_ratio = 0.01,
-                                           .rotation_tolerance = 0.04,
-                                           .kernel = PlasticKernel::midpoint};
-// The previous default with IntegrationOptions::lagged_predictor (docs/material.md, "Lagged-rate
-// predictor").
-const IntegrationOptions kLaggedPredictor = [] {
-  IntegrationOptions options = kMidpointRotation;
-  options.lagged_predictor = true;
-  return options;
-}();
-
-// One row per workload and option set, named <workload><suffix>. `only` limits a set to the
+// One row per workload and option set, named <workload>_<suffix>. `only` limits a set to the
 // workloads whose names it lists (empty: all).
 struct RowSet {
   const char* suffix;
@@ -169,30 +112,23 @@ struct RowSet {
   std::vector<std::string> only;
 };
 const RowSet kRowSets[] = {
-    {"", kCuttingPlane, {}},
-    {"_eps_s_1e2", kLoose, {"DrainedTriaxial_ToyouraDM04", "CyclicTriaxial_ToyouraDM04"}},
+    // The library's default IntegrationOptions{} (relaxed-direction midpoint kernel): what a lab
+    // or continuum run that sets no [integration] key gets.
+    {"_Default", IntegrationOptions{}, {}},
+    {"_Midpoint", kMidpoint, {}},
+    // The cutting plane at the source's ε_s 1e-3 (the options the histories are recorded with).
+    {"_CuttingPlane", kCuttingPlane, {}},
     // The 40-cycle Sf DSS is left out: at ≈ 20 times the pressure rule's sub-steps one
     // repetition would take minutes.
     {"_ErrorControlled",
      kErrorControlled,
      {"DrainedTriaxial_ToyouraDM04", "UndrainedTriaxial_ToyouraDM04", "UndrainedTriaxial_ToyouraSf",
       "CyclicTriaxial_ToyouraDM04", "CyclicTriaxial_ToyouraSf", "CyclicDSS_OttawaReference"}},
-    {"_Midpoint", kMidpoint, {}},
-    {"_Midpoint7e3", kMidpointLoose, {}},
-    // The library's default IntegrationOptions{} (relaxed-direction midpoint kernel, ε_s 2e-2,
-    // θ 0.3, floor 0.01 p_at; docs/material.md "Relaxed-direction midpoint kernel"): what a lab
-    // or continuum run that sets no [integration] key gets.
-    {"_Default", IntegrationOptions{}, {}},
-    {"_Midpoint3e3Floor001", kMidpoint3e3Floor001, {}},
-    {"_Rotation4e2", kRotation4e2, {}},
-    {"_Rotation3e2", kRotation3e2, {}},
-    {"_LaggedPredictor", kLaggedPredictor, {}},
-    {"_MidpointRotation", kMidpointRotation, {}},
 };
 
 [[maybe_unused]] const bool kRegistered = [] {
   for (const RowSet& set : kRowSets) {
-    for (const NamedWorkload& workload : issue_workloads()) {
+    for (const NamedWorkload& workload : benchmark_workloads()) {
       if (!set.only.empty() &&
           std::find(set.only.begin(), set.only.end(), workload.name) == set.only.end())
         continue;

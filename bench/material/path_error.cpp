@@ -144,11 +144,6 @@ IntegrationOptions relaxed(double substep_tolerance, double rotation_tolerance) 
   return options;
 }
 
-IntegrationOptions lagged(IntegrationOptions options) {
-  options.lagged_predictor = true;
-  return options;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -193,7 +188,6 @@ int main(int argc, char** argv) {
       {"relaxed midpoint ε_s 5e-2, θ 0.3", relaxed(5e-2, 0.3)},
       {"relaxed midpoint ε_s 1e-2, θ 0.04", relaxed(1e-2, 0.04)},
       {"midpoint ε_s 1e-2, θ 0.04 (midpoint default)", midpoint(1e-2, 0.04)},
-      {"midpoint default + lagged predictor", lagged(midpoint(1e-2, 0.04))},
       {"midpoint ε_s 1e-2, θ 0.05", midpoint(1e-2, 0.05)},
       {"midpoint ε_s 1e-2, θ 0.06", midpoint(1e-2, 0.06)},
       {"midpoint ε_s 1e-2, θ 0.08", midpoint(1e-2, 0.08)},
@@ -228,7 +222,7 @@ int main(int argc, char** argv) {
   }
 
   struct Case {
-    std::size_t workload;  ///< index in issue_workloads()
+    std::size_t workload;  ///< index in benchmark_workloads()
     const char* title;
     bool stop_at_liquefaction;
   };
@@ -243,7 +237,7 @@ int main(int argc, char** argv) {
       "# open-loop path error against the %s, ε_f 1e-9 (same recorded strain increments for "
       "every row; |Δσ|/p0 and |Δα| at the same increment)\n",
       reference_label + std::strlen("reference: "));
-  const auto workloads = issue_workloads();
+  const auto workloads = benchmark_workloads();
   for (int index = 0; index < 4; ++index) {
     if (only >= 0 && index != only) continue;
     const Case& c = cases[index];

@@ -97,7 +97,7 @@ SanisandState probe_increment(const SanisandParams& params, const SanisandState&
       const SanisandPoint pt = evaluate(params, end);
       const double x = tensor::contract(state.alpha - end.alpha_in, pt.n);
       const double u = tensor::norm(end.alpha - state.alpha) /
-                       std::max(tensor::norm(pt.alpha_b - state.alpha), 1e-30);
+                       std::max(tensor::norm(pt.flow.bound_coef * pt.n - state.alpha), 1e-30);
       const double error = local_error(end, fine);
       probe.by_x.add(x, error);
       probe.by_u.add(u, error);

@@ -1,10 +1,10 @@
-// Sub-stepping near the apex (spec 01, integration step 1): how the cyclic responses of the
+// Sub-stepping near the apex (docs/material.md (M26)): how the cyclic responses of the
 // benchmark workloads depend on a cap on k (`max_substeps`), on a pressure floor in the rule
 // (`substep_floor_ratio`: |Δσ_trial| ≤ ε_s max(p, floor p_at)) and on ε_s.
 //
 // Each variant runs the closed-loop workloads of bench_material (reversal at the stress
 // amplitude, so a different response gives a different strain history) and is compared with
-// the spec's plain rule (ε_s = 1e-3, no cap, no floor), the first row. Prints markdown tables.
+// the source's plain rule (ε_s = 1e-3, no cap, no floor), the first row. Prints markdown tables.
 //
 //   build/release/bench/material/substep_study [--quick] [--case N] [--filter TEXT]
 //
@@ -245,11 +245,6 @@ IntegrationOptions relaxed(double substep_tolerance, double rotation_tolerance) 
                        rotation_tolerance);
 }
 
-IntegrationOptions with_lagged_predictor(IntegrationOptions options) {
-  options.lagged_predictor = true;
-  return options;
-}
-
 struct Variant {
   std::string label;
   IntegrationOptions options;
@@ -341,7 +336,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--filter") == 0 && i + 1 < argc) filters.emplace_back(argv[++i]);
     if (std::strcmp(argv[i], "--accurate-reference") == 0) accurate_reference = true;
   }
-  // Every variant but the floors sets the floor to 0: the reference is the spec's plain rule.
+  // Every variant but the floors sets the floor to 0: the reference is the source's plain rule.
   std::vector<Variant> variants = {
       {"plain rule (ε_s 1e-3, no floor)", cutting_plane(1e-3, 0.0)},
       {"ε_s 1e-4", cutting_plane(1e-4, 0.0)},
@@ -397,12 +392,6 @@ int main(int argc, char** argv) {
       {"midpoint ε_s 5e-2, floor 0.02, θ 0.04", with_rotation(midpoint(5e-2, 0.02), 0.04)},
       {"midpoint ε_s 5e-2, floor 0.05, θ 0.04", with_rotation(midpoint(5e-2, 0.05), 0.04)},
       {"midpoint ε_s 2e-3, floor 0.01", midpoint(2e-3, 0.01)},
-      // The default with the predictor from the previous sub-increment's midpoint rates.
-      {"midpoint ε_s 1e-2, floor 0.01, θ 0.04, lagged predictor",
-       with_lagged_predictor(with_rotation(midpoint(1e-2, 0.01), 0.04))},
-      {"midpoint ε_s 2e-2, floor 0.01, θ 0.04, lagged predictor",
-       with_lagged_predictor(with_rotation(midpoint(2e-2, 0.01), 0.04))},
-      {"midpoint ε_s 1e-4, lagged predictor", with_lagged_predictor(midpoint(1e-4))},
       {"midpoint ε_s 1.5e-3, floor 0.01", midpoint(1.5e-3, 0.01)},
       // Relaxed-direction midpoint kernel (floor 0.01 p_at).
       {"relaxed ε_s 1e-2, θ 0.04", relaxed(1e-2, 0.04)},

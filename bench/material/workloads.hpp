@@ -1,9 +1,10 @@
 #pragma once
-// The four workloads of issue 3 (seven with the model variants), shared by bench_material and
-// state_hash. Each strain-increment history is recorded once by a small driver (drained:
-// lateral stress held by Newton on the tangent; undrained: constant volume; cyclic: reversal
-// at the stress amplitude) with the cutting plane at ε_s = 1e-3, floor 0.03 p_at, ε_f = 1e-9
-// set explicitly (kCuttingPlane), so the histories do not move when the defaults do.
+// The seven benchmark workloads (four loadings, with the model variants), shared by
+// bench_material and state_hash. Each strain-increment history is recorded once by a small
+// driver (drained: lateral stress held by Newton on the tangent; undrained: constant volume;
+// cyclic: reversal at the stress amplitude) with the cutting plane at ε_s = 1e-3, floor
+// 0.03 p_at, ε_f = 1e-9 set explicitly (kCuttingPlane), so the histories do not move when the
+// defaults do.
 
 #include <algorithm>
 #include <cmath>
@@ -22,8 +23,7 @@ struct Workload {
   std::vector<Sym3> increments;
 };
 
-/// Option sets that predate the rotation bound (IntegrationOptions::rotation_tolerance) name its
-/// absence.
+/// IntegrationOptions::rotation_tolerance off.
 inline constexpr double kNoRotationBound = std::numeric_limits<double>::infinity();
 
 /// The options every history is recorded with and the plain rows replay with: written out so
@@ -116,8 +116,7 @@ inline Workload cyclic_dss(const char* preset, bool sf, double csr, int cycles, 
   return w;
 }
 
-// The workloads of issue 3. Each history is recorded once, on first use, and shared by
-// every row set below.
+// Each history is recorded once, on first use, and shared by every row set.
 struct NamedWorkload {
   const char* name;
   const Workload& (*history)();
@@ -128,8 +127,8 @@ const Workload& once(Record record) {
   return workload;
 }
 #define LIQUEFY_HISTORY(...) []() -> const Workload& { return once([] { return __VA_ARGS__; }); }
-/// The workloads in the order of the issue; each history is recorded on first use.
-inline std::span<const NamedWorkload> issue_workloads() {
+/// The workloads; each history is recorded on first use.
+inline std::span<const NamedWorkload> benchmark_workloads() {
   static const NamedWorkload workloads[] = {
       // Toyoura DM04, e0 0.833, p0 100 kPa, 1e-5 axial increments to 25 %.
       {"DrainedTriaxial_ToyouraDM04",

@@ -1,34 +1,17 @@
 #pragma once
-// Strain-driven explicit integration of a bounding-surface/cone model, separate from the
-// model's formulas (spec 01, "Integration algorithm"): pressure-dependent sub-stepping
-// (LeBlanc et al. 2008), cutting-plane return (Simo & Ortiz 1985) with halving of a
-// sub-increment that does not converge, low-stress cut-off, and a status the caller must read.
+// Strain-driven explicit integration, separate from the model's law (docs/material.md,
+// (M26)–(M33); the MFront split): the sub-stepping rules (pressure-dependent sub-stepping after
+// LeBlanc et al. 2008 with the rotation bound, or step doubling), the plastic kernel of each
+// sub-increment chosen by name (IntegrationOptions::kernel: the return algorithms of
+// return_mapping.hpp), halving of a sub-increment that does not converge, the low-stress
+// cut-off (low_stress_cutoff.hpp), and a status the caller must read.
 //
-// A model plugs in through a traits type `M` with static members (see SanisandTraits):
-//   using Params; using State;
-//   double pressure(const State&);
-//   TrialMeasures trial_measures(const Params&, const State&, const Sym3& d_strain,
-//                                double p_rule, bool with_rotation);
-//                                                 // |Δσ_trial| and |Δ(s − pα)_⊥n| / cone
-//                                                 // radius at p_rule (0 unless requested)
-//   bool elastic_predictor(const Params&, State& state, const Sym3& d_strain, double p_min,
-//                          StepFlags&);           // exact elastic step; false = cannot (halve)
-//   void begin_plastic(const Params&, const State& start, State& trial);  // reversal rules
-//   double yield(const Params&, const State&);    // f, same units as stress
-//   bool plastic_correction(const Params&, State&, double f, double p_min, StepFlags&);
-//   bool midpoint_correction(const Params&, const State& start, const State& trial,
-//                            const Sym3& d_strain, State& end, double p_min,
-//                            double yield_tolerance, StepFlags&, Lag* lag,
-//                            double d_lambda_start, const RelaxedFlow* flow);
-//                                                 // PlasticKernel::midpoint (second pass);
-//                                                 // stores its rates in *lag when given;
-//                                                 // flow: direction of relaxed_midpoint
-//   struct RelaxedFlow { Sym3 direction; bool valid; double d_lambda; ... };
-//   bool relaxed_prediction(const Params&, const State& start, const State& trial, double f,
-//                           State& end, RelaxedFlow& flow);  // relaxed_midpoint's predictor
-//   using Lag;                                    // rates of one midpoint return
-//   bool lagged_prediction(const Params&, const Lag&, const State& trial, double f,
-//                          State& end, double& d_lambda);  // predictor from the last rates
+// A model plugs in through a traits type `M` (SanisandTraits is the example): the members
+// return_mapping.hpp lists, plus
+//   ElasticModuli-like elastic_moduli(const Params&, const State&);  // .G, .K at the state
+//   bool elastic_step(const Params&, State&, const Sym3& d_strain, const LowStressCutoff&,
+//                     bool& cut_off);        // exact elastic step; false = cannot (halve)
+//   void begin_plastic(const Params&, const State& start, State& trial);  // reversal rule
 //   Mat6 elastic_tangent(const Params&, const State&);
 //   Mat6 elastoplastic_tangent(const Params&, const State&);
 //   double state_difference(const State& a, const State& b);  // stress units, for step doubling
@@ -38,23 +21,18 @@
 #include <cmath>
 #include <limits>
 
+#include "material/low_stress_cutoff.hpp"
+#include "material/return_mapping.hpp"
 #include "material/update.hpp"
 
 namespace liquefy::material {
-
-/// What a model reports from inside a sub-increment.
-struct StepFlags {
-  bool cut_off = false;  ///< the low-stress cut-off set p = p_min
-  bool normal_fallback =
-      false;  ///< the flow-rule return was ill-posed; a normal correction was used
-};
 
 /// Smallest fraction of the increment a sub-increment may be halved to before giving up.
 inline constexpr int kMaxHalvings = 24;
 
 namespace detail {
 /// Number of equal sub-increments so that each elastic trial stress increment stays within
-/// ε_s·p (spec step 1): the smallest power of two k with |Δσ_trial|/k ≤ ε_s p.
+/// ε_s·p (M26): the smallest power of two k with |Δσ_trial|/k ≤ ε_s p.
 inline int substep_count(double trial_norm, double p, double tolerance, int max_substeps,
                          bool& cap_hit) {
   cap_hit = false;
@@ -72,35 +50,54 @@ inline int substep_count(double trial_norm, double p, double tolerance, int max_
 }
 }  // namespace detail
 
-/// What the sub-stepping rule measures of an increment's elastic trial (traits `trial_measures`).
+/// What the sub-stepping rule measures of an increment's elastic trial.
 struct TrialMeasures {
   double stress_norm = 0.0;  ///< |Δσ_trial|
   double rotation = 0.0;     ///< trial move across n in cone radii at p_rule (0 if not asked)
 };
 
-/// The previous sub-increment's midpoint rates (IntegrationOptions::lagged_predictor), valid
-/// only right after a plastic sub-increment returned by the midpoint pass without a cut-off.
-/// `rates` is written before it is read (`valid`); left uninitialised so that an update with
-/// the option off pays nothing for it.
+/// The measures of the sub-stepping rule (M26): |Δσ_trial| = sqrt(4 G² |Δe|² + 3 (K Δεv)²) of
+/// `d_strain` from `state`, and, when asked, the
+/// part of the trial's move of s − pα (α frozen) across n in units of the cone's radius at
+/// p_rule: what rotates n within the sub-increment.
 template <class M>
-struct LaggedRates {
-  typename M::Lag rates;
-  bool valid = false;
-  bool store = false;  ///< another sub-increment follows this one: keep its rates
-};
+TrialMeasures trial_measures(const typename M::Params& params, const typename M::State& state,
+                             const Sym3& d_strain, double p_rule, bool with_rotation) {
+  const double cone = M::cone(params);
+  const double p = M::pressure(state);
+  const auto moduli = M::elastic_moduli(params, state);
+  const double G = moduli.G, K = moduli.K;
+  const double volumetric = d_strain.trace();
+  const Sym3 d_deviator = tensor::deviator(d_strain);
+  const double deviatoric = tensor::norm(d_deviator);
+  const double dp = K * volumetric;
+  TrialMeasures measures;
+  measures.stress_norm = std::sqrt(4.0 * G * G * deviatoric * deviatoric + 3.0 * dp * dp);
+  if (!with_rotation) return measures;
+  // The trial moves s − pα (α frozen) by 2G Δe − Δp α; only its part across n rotates n.
+  const Sym3 move = (2.0 * G) * d_deviator - dp * state.alpha;
+  // On the surface (|s − pα| = k p) the part along n is move : n. Inside the cone the direction
+  // of s − pα is set by the last few increments (on the axis, every initial state, it is not
+  // defined) and says little about where the trial meets the cone: the projection fades with
+  // |s − pα| / (k p), so deep inside the whole move counts and the bound stays a smooth function
+  // of the state.
+  const Sym3 distance = state.stress - p * (state.alpha + Sym3::Identity());
+  const double distance_norm = std::sqrt(distance.squaredNorm());
+  const double along = move.cwiseProduct(distance).sum() / std::max(distance_norm, cone * p);
+  const double across = std::sqrt(std::max(move.squaredNorm() - along * along, 0.0));
+  measures.rotation = across / (cone * p_rule);
+  return measures;
+}
 
-/// Elastic predictor + cutting-plane return over one sub-increment. `state` enters as a copy
-/// of `start`; on success it is the end state, on failure it is unspecified. `lag` (null: not
-/// used) is read for the predictor and updated.
+/// Elastic step, reversal rule and the plastic kernel over one sub-increment. `state` enters as
+/// a copy of `start`; on success it is the end state, on failure it is unspecified.
 template <class M>
 bool integrate_substep(const typename M::Params& params, const typename M::State& start,
                        typename M::State& state, const Sym3& d_strain,
-                       const IntegrationOptions& options, double p_min, UpdateInfo& info,
-                       bool& plastic, LaggedRates<M>* lag = nullptr) {
+                       const IntegrationOptions& options, const LowStressCutoff& cutoff,
+                       UpdateInfo& info, bool& plastic) {
   StepFlags flags;
-  const bool lag_was_valid = lag != nullptr && lag->valid;
-  if (lag != nullptr) lag->valid = false;
-  if (!M::elastic_predictor(params, state, d_strain, p_min, flags)) return false;
+  if (!M::elastic_step(params, state, d_strain, cutoff, flags.cut_off)) return false;
   double f = M::yield(params, state);
   double p = M::pressure(state);
   plastic = false;
@@ -115,39 +112,27 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
   // The midpoint kernels read the trial after the predictor has moved `state`. Constructed as a
   // copy whatever the kernel: default construction zeroes as many bytes as the copy moves.
   const typename M::State trial = state;
-  typename M::Lag* rates_out = lag != nullptr && lag->store ? &lag->rates : nullptr;
-  // Lagged predictor: the previous return's rates place the midpoint instead of a fresh
-  // cutting-plane iterate (the predictor only places the midpoint, to O(h²), and an O(h) lag
-  // in the rates keeps it there). Not after a cut-off in the elastic step; a midpoint pass
-  // that does not converge from it starts over from the trial with the cutting plane. One call
-  // site of the midpoint pass for both predictors (a second one cost the default 3 % in
-  // inlining).
+  // `predicted`: `state` holds the relaxed predictor, not the cutting-plane iterate. Where the
+  // start is not on the cone the cutting-plane iterate predicts.
+  bool predicted = false;
   double d_lambda_start = 0.0;
-  // `predicted`: `state` holds a predictor other than the cutting-plane iterate.
-  bool predicted = midpoint && !relaxed && lag_was_valid && !flags.cut_off &&
-                   M::lagged_prediction(params, lag->rates, trial, f, state, d_lambda_start);
-  // Relaxed-direction kernel: its own predictor (the start state's rates along the relaxed
-  // direction) in place of the cutting-plane iterate, and that direction for the midpoint
-  // pass. Where the start is not on the cone the cutting-plane iterate predicts.
-  typename M::RelaxedFlow relaxed_flow;
+  RelaxedFlow relaxed_flow;
   if (relaxed && !flags.cut_off &&
-      M::relaxed_prediction(params, start, trial, f, state, relaxed_flow)) {
+      relaxed_prediction<M>(params, start, trial, f, state, relaxed_flow)) {
     predicted = true;
     d_lambda_start = relaxed_flow.d_lambda;
   }
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     ++info.iterations;
-    if (!predicted && !M::plastic_correction(params, state, f, p_min, flags)) return false;
-    // Midpoint kernel: the first cutting-plane iterate is predictor enough (it only places the
-    // midpoint, to O(h²)); the midpoint pass solves f = 0 itself. If it cannot converge (its
-    // line from the trial misses the cone, or the return was ill-posed) the cutting plane goes
-    // on and its converged, first-order result is kept.
+    if (!predicted && !cutting_plane_iteration<M>(params, state, f, cutoff, flags)) return false;
+    // Midpoint kernels: the predictor only places the midpoint (to O(h²)); the midpoint pass
+    // solves f = 0 itself. If it cannot converge (its line from the trial misses the cone, or the
+    // return was ill-posed) the cutting plane goes on and its converged, first-order result is
+    // kept.
     if (midpoint && iteration == 0 && !flags.normal_fallback &&
-        M::midpoint_correction(params, start, trial, d_strain, state, p_min,
-                               options.yield_tolerance, flags, rates_out, d_lambda_start,
-                               relaxed ? &relaxed_flow : nullptr)) {
+        midpoint_return<M>(params, start, trial, d_strain, state, cutoff, options.yield_tolerance,
+                           flags, d_lambda_start, relaxed ? &relaxed_flow : nullptr)) {
       info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
-      if (lag != nullptr) lag->valid = rates_out != nullptr && !flags.cut_off;
       return true;
     }
     if (predicted) {
@@ -174,9 +159,9 @@ namespace detail {
 /// copy of `start` and is the end state on success (unspecified on failure).
 template <class M>
 bool integrate_pressure_rule(const typename M::Params& params, const typename M::State& start,
-                             const Sym3& d_strain, const IntegrationOptions& options, double p_min,
-                             double p_at, UpdateInfo& info, typename M::State& end,
-                             bool& last_plastic) {
+                             const Sym3& d_strain, const IntegrationOptions& options,
+                             const LowStressCutoff& cutoff, double p_at, UpdateInfo& info,
+                             typename M::State& end, bool& last_plastic) {
   using State = typename M::State;
   const double p_start = M::pressure(start);
   bool cap_hit = false;
@@ -185,7 +170,7 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
   const bool rotation_bound = options.substep_tolerance < std::numeric_limits<double>::infinity() &&
                               options.rotation_tolerance < std::numeric_limits<double>::infinity();
   // One call for both measures: they share the trial's moduli.
-  const TrialMeasures trial = M::trial_measures(params, start, d_strain, p_rule, rotation_bound);
+  const TrialMeasures trial = trial_measures<M>(params, start, d_strain, p_rule, rotation_bound);
   int k = substep_count(trial.stress_norm, p_rule, options.substep_tolerance, options.max_substeps,
                         cap_hit);
   if (rotation_bound) {
@@ -214,9 +199,6 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
   State scratch;
   State* buffers[2] = {&end, &scratch};
   int current_index = 0;
-  LaggedRates<M> lag;
-  LaggedRates<M>* lag_in_use =
-      options.lagged_predictor && options.kernel == PlasticKernel::midpoint ? &lag : nullptr;
   while (done < total) {
     const long long size = std::min(chunk, total - done);
     const double fraction = static_cast<double>(size) / static_cast<double>(total);
@@ -224,10 +206,8 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
     State& next = *buffers[1 - current_index];
     next = from;
     bool plastic = false;
-    // The last sub-increment's rates would not be read: not stored.
-    lag.store = done + size < total;
-    if (integrate_substep<M>(params, from, next, fraction * d_strain, substep_options, p_min, info,
-                             plastic, lag_in_use)) {
+    if (integrate_substep<M>(params, from, next, fraction * d_strain, substep_options, cutoff, info,
+                             plastic)) {
       current_index = 1 - current_index;
       done += size;
       ++info.substeps;
@@ -250,14 +230,13 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
 /// schemes. The two-half result is kept, not the Richardson extrapolation 2·fine − coarse:
 /// the fine result is a genuine sequence of kernel steps (on the yield surface, l ∈ [0, 1],
 /// |z| ≤ z_max, the reversal rule run at the start of every sub-increment exactly as under the
-/// pressure rule), and the extrapolation was measured to bias the cyclic DSS by 0.2–0.3 p0
-/// (right after a reversal h = b0/((α − α_in):n) is huge and α's evolution is stiff, where
-/// extrapolating a first-order step is unstable; docs/material.md).
+/// pressure rule), while right after a reversal h = b0/((α − α_in):n) is huge and α's evolution
+/// is stiff, where extrapolating a first-order step is unstable.
 template <class M>
 bool integrate_error_controlled(const typename M::Params& params, const typename M::State& start,
                                 const Sym3& d_strain, const IntegrationOptions& options,
-                                double p_min, double p_at, UpdateInfo& info, typename M::State& end,
-                                bool& last_plastic) {
+                                const LowStressCutoff& cutoff, double p_at, UpdateInfo& info,
+                                typename M::State& end, bool& last_plastic) {
   using State = typename M::State;
   constexpr double kSafety = 0.9, kMinScale = 0.1, kMaxScale = 2.0;
   const double tolerance = options.error_tolerance;
@@ -277,16 +256,16 @@ bool integrate_error_controlled(const typename M::Params& params, const typename
     coarse_info.substeps = fine_info.substeps = 0;
     bool coarse_plastic = false, first_plastic = false, second_plastic = false;
     coarse = current;
-    bool converged = integrate_substep<M>(params, current, coarse, h * d_strain, options, p_min,
+    bool converged = integrate_substep<M>(params, current, coarse, h * d_strain, options, cutoff,
                                           coarse_info, coarse_plastic);
     if (converged) {
       half = current;
-      converged = integrate_substep<M>(params, current, half, (0.5 * h) * d_strain, options, p_min,
+      converged = integrate_substep<M>(params, current, half, (0.5 * h) * d_strain, options, cutoff,
                                        fine_info, first_plastic);
     }
     if (converged) {
       fine = half;
-      converged = integrate_substep<M>(params, half, fine, (0.5 * h) * d_strain, options, p_min,
+      converged = integrate_substep<M>(params, half, fine, (0.5 * h) * d_strain, options, cutoff,
                                        fine_info, second_plastic);
     }
     info.iterations += coarse_info.iterations + fine_info.iterations;
@@ -325,7 +304,7 @@ bool integrate_error_controlled(const typename M::Params& params, const typename
 }
 }  // namespace detail
 
-/// The strain-driven update of spec 01: never throws for numerical trouble, never returns a
+/// The strain-driven update (M26)–(M32): never throws for numerical trouble, never returns a
 /// NaN; a failure returns the start state with Status::failed.
 template <class M>
 UpdateResult<typename M::State> integrate(const typename M::Params& params,
@@ -346,18 +325,18 @@ UpdateResult<typename M::State> integrate(const typename M::Params& params,
     return result;
   }
 
-  const double p_min = options.low_stress_ratio * p_at;
+  const LowStressCutoff cutoff{options.low_stress_ratio * p_at};
   State& current = result.state;  // a copy of `start` until the rule writes the end state
   bool last_plastic = false;
   bool integrated = false;
   switch (options.substepping) {
     case SubsteppingRule::error_controlled:
-      integrated = detail::integrate_error_controlled<M>(params, start, d_strain, options, p_min,
+      integrated = detail::integrate_error_controlled<M>(params, start, d_strain, options, cutoff,
                                                          p_at, info, current, last_plastic);
       break;
     case SubsteppingRule::pressure_rule:
-      integrated = detail::integrate_pressure_rule<M>(params, start, d_strain, options, p_min, p_at,
-                                                      info, current, last_plastic);
+      integrated = detail::integrate_pressure_rule<M>(params, start, d_strain, options, cutoff,
+                                                      p_at, info, current, last_plastic);
       break;
   }
   if (!integrated) {

@@ -29,31 +29,43 @@ inline IntegrationOptions coarse_options(PlasticKernel kernel) {
 }
 
 /// Random states and increments up to `max_strain` per component: every result is finite,
-/// has p > 0, satisfies f ≤ ε_f p, or is a failure that returned the start state.
+/// satisfies f ≤ ε_f p and p ≥ p_min, has l no lower than the healing of its volume change
+/// allows (l only grows otherwise) and no fabric beyond z_max — or is a failure that returned
+/// the start state.
 inline RobustnessTally check_robustness(const SanisandParams& params, int cases, double max_strain,
-                                 unsigned seed, const IntegrationOptions& options = {}) {
+                                        unsigned seed, const IntegrationOptions& options = {}) {
   std::mt19937_64 rng(seed);
   RobustnessTally tally;
+  const double p_min = options.low_stress_ratio * params.p_at;
   for (int i = 0; i < cases; ++i) {
     const SanisandState start = random_state(params, rng);
     const Sym3 d_eps = random_increment(rng, max_strain);
     const auto result = update(params, start, d_eps, options);
-    const double p = tensor::mean(result.state.stress);
-    EXPECT_TRUE(result.state.stress.allFinite() && result.state.alpha.allFinite() &&
-                result.state.fabric.allFinite() && std::isfinite(result.state.void_ratio))
-        << "case " << i;
-    EXPECT_GT(p, 0.0) << "case " << i;
-    const double l = result.state.liquefaction_factor;
-    EXPECT_TRUE(l >= 0.0 && l <= 1.0) << "case " << i << " l = " << l;
     if (result.info.status == Status::failed) {
       ++tally.failed;
       EXPECT_EQ(result.state, start) << "a failure must return the start state";
       continue;
     }
     result.info.status == Status::ok ? ++tally.ok : ++tally.unreliable;
-    EXPECT_LE(yield_function(params, result.state.stress, result.state.alpha),
+    const SanisandState& end = result.state;
+    const double p = tensor::mean(end.stress);
+    EXPECT_TRUE(end.alpha.allFinite() && end.fabric.allFinite() && std::isfinite(end.void_ratio))
+        << "case " << i;
+    EXPECT_LE(yield_function(params, end.stress, end.alpha),
               options.yield_tolerance * p * (1 + 1e-12))
         << "case " << i;
+    EXPECT_GE(p, p_min * (1 - 1e-12)) << "case " << i << ": below the low-stress cut-off";
+    // dz = −c_z <−dε_v^p> (z_max n + z) pulls z towards −z_max n, never beyond.
+    EXPECT_LE(tensor::norm(end.fabric),
+              std::max(tensor::norm(start.fabric), params.z_max) * (1 + 1e-12))
+        << "case " << i;
+    const double healed =
+        params.sf ? start.liquefaction_factor * std::exp(-params.c_r * std::abs(d_eps.trace()))
+                  : start.liquefaction_factor;
+    EXPECT_GE(end.liquefaction_factor, healed * (1 - 1e-12)) << "case " << i;
+    if (!params.sf) {
+      EXPECT_EQ(end.liquefaction_factor, start.liquefaction_factor) << "case " << i;
+    }
     if (::testing::Test::HasFailure()) break;  // one dumped case is enough
   }
   return tally;

@@ -1,8 +1,8 @@
 #pragma once
 // Seeded random SANISAND states and increments for the property tests.
 
-#include <cmath>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <random>
 
 #include "material/sanisand.hpp"
@@ -11,8 +11,8 @@ namespace liquefy::material::testing {
 
 inline Sym3 random_deviator(std::mt19937_64& rng, double norm) {
   std::normal_distribution<double> normal;
-  Sym3 a = tensor::from_components(normal(rng), normal(rng), normal(rng), normal(rng),
-                                   normal(rng), normal(rng));
+  Sym3 a = tensor::from_components(normal(rng), normal(rng), normal(rng), normal(rng), normal(rng),
+                                   normal(rng));
   a = tensor::deviator(a);
   return a * (norm / tensor::norm(a));
 }

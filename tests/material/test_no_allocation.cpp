@@ -44,10 +44,10 @@ TEST(SanisandNoAllocation, UpdatesDoNotAllocate) {
     for (int i = 0; i < 50; ++i) step = drained_step(model, step, 1e-4, 100e3);
     const IntegrationOptions midpoint{.substep_tolerance = 3e-3, .kernel = PlasticKernel::midpoint};
     for (int i = 0; i < 50; ++i) step = drained_step(model, step, 1e-4, 100e3, midpoint);
-    IntegrationOptions lagged = midpoint;  // the option acts on the midpoint kernel
-    lagged.lagged_predictor = true;
-    for (int i = 0; i < 50; ++i) step = drained_step(model, step, 1e-4, 100e3, lagged);
-    for (int i = 0; i < 100; ++i) step = undrained_step(model, step, i < 50 ? 1e-4 : -1e-4, lagged);
+    const IntegrationOptions step_doubling{.substepping = SubsteppingRule::error_controlled};
+    for (int i = 0; i < 50; ++i) step = drained_step(model, step, 1e-4, 100e3, step_doubling);
+    for (int i = 0; i < 100; ++i)
+      step = undrained_step(model, step, i < 50 ? 1e-4 : -1e-4, step_doubling);
     const IntegrationOptions cutting_plane{.kernel = PlasticKernel::cutting_plane};
     for (int i = 0; i < 50; ++i) step = drained_step(model, step, 1e-4, 100e3, cutting_plane);
     (void)drift_correct(model, step.state, {});

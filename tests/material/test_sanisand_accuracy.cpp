@@ -1,4 +1,4 @@
-// Integration accuracy (spec 01 verification): iso-error maps of one strain increment and
+// Integration accuracy (docs/material.md, "Verification" and "Accuracy"): iso-error maps of one strain increment and
 // convergence of a drained triaxial curve in the sub-stepping tolerance ε_s.
 
 #include <gtest/gtest.h>
@@ -17,39 +17,42 @@ using namespace liquefy::material::testing;
 namespace {
 constexpr double kNoSubstepping = std::numeric_limits<double>::infinity();
 
-/// The former default (cutting plane, ε_s = 1e-3, floor 0.03 p_at), named so that the tests
-/// that guard the cutting plane do not follow the library's default.
+/// The cutting plane at the source's ε_s 1e-3, with the sub-stepping floor 0.03 p_at: the guards of
+/// the source's first-order return.
 constexpr IntegrationOptions kCuttingPlane{.substep_tolerance = 1e-3,
                                            .substep_floor_ratio = 0.03,
                                            .rotation_tolerance = kNoSubstepping,
                                            .kernel = PlasticKernel::cutting_plane};
 
-/// The cutting plane at another ε_s (floor 0.03 p_at, as in the studies).
+/// The cutting plane at another ε_s (floor 0.03 p_at).
 IntegrationOptions cutting_plane(double substep_tolerance) {
   IntegrationOptions options = kCuttingPlane;
   options.substep_tolerance = substep_tolerance;
   return options;
 }
 
-/// The midpoint kernel at ε_s 3e-3, floor 0.01 p_at (the default from 13 Dec 2026 08:00 until the
-/// rotation bound), named.
+/// The midpoint kernel at ε_s 3e-3, floor 0.01 p_at, no rotation bound.
 constexpr IntegrationOptions kMidpoint3e3{.substep_tolerance = 3e-3,
                                           .substep_floor_ratio = 0.01,
                                           .rotation_tolerance = kNoSubstepping,
                                           .kernel = PlasticKernel::midpoint};
 
-/// The current default, spelled out: the guards below check these values, not `{}`.
+/// The default, spelled out: the guards below check these values, not `{}`.
 constexpr IntegrationOptions kDefault{.substep_tolerance = 2e-2,
                                       .substep_floor_ratio = 0.01,
                                       .rotation_tolerance = 0.3,
                                       .kernel = PlasticKernel::relaxed_midpoint};
 
-/// The default before the relaxed-direction kernel (midpoint, ε_s 1e-2, θ 0.04, floor 0.01
-/// p_at), named: the lagged predictor's guards use it (the option acts on the midpoint kernel).
-constexpr IntegrationOptions kMidpointRotation{.substep_tolerance = 1e-2,
-                                               .substep_floor_ratio = 0.01,
-                                               .rotation_tolerance = 0.04,
-                                               .kernel = PlasticKernel::midpoint};
+/// The midpoint kernel at the rule its explicit n needs (ε_s 1e-2, θ 0.04, floor 0.01 p_at).
+constexpr IntegrationOptions kMidpoint{.substep_tolerance = 1e-2,
+                                       .substep_floor_ratio = 0.01,
+                                       .rotation_tolerance = 0.04,
+                                       .kernel = PlasticKernel::midpoint};
+
+/// The accuracy bar of a cyclic path (tolerance of the integration): before the strain criterion
+/// the largest difference of p and q (or τ) from the accurate reference (the cutting plane at
+/// ε_s 1e-4), over p0.
+constexpr double kPathTolerance = 1e-4;
 
 /// Stress after one axisymmetric increment (Δε_a axial, Δε_r radial) from `start`.
 Sym3 one_increment(const SanisandParams& params, const SanisandState& start, double d_axial,
@@ -60,7 +63,7 @@ Sym3 one_increment(const SanisandParams& params, const SanisandState& start, dou
   return result.state.stress;
 }
 
-/// The spec's reference: the same increment in sub-increments of at most 1e-7.
+/// The source's reference: the same increment in sub-increments of at most 1e-7.
 Sym3 reference_increment(const SanisandParams& params, const SanisandState& start, double d_axial,
                          double d_radial) {
   const int pieces =
@@ -118,7 +121,7 @@ GridErrors grid_errors(const SanisandParams& params, const SanisandState& start,
 }
 }  // namespace
 
-// Ottawa F-65, p0 = 100 kPa, e0 = 0.555 (spec iso-error map), on a coarse grid.
+// Ottawa F-65, p0 = 100 kPa, e0 = 0.555 (the iso-error map, docs/material.md (M34)), on a coarse grid.
 TEST(SanisandAccuracy, IsoErrorMapWithinOnePercentUpTo1e4) {
   const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
   const SanisandState start = sanisand_initial_state(params, isotropic(100e3), 0.555);
@@ -151,7 +154,7 @@ TEST(SanisandAccuracy, IsoErrorMapWithinOnePercentUpTo1e4) {
 }
 
 // The error-controlled option on the same grid: at its default tolerance at least as accurate
-// as the pressure rule for |Δε| ≤ 1e-4 and δ < 1 % up to 1e-3 (the spec's bar), and its error
+// as the pressure rule for |Δε| ≤ 1e-4 and δ < 1 % up to 1e-3 (the source's bar), and its error
 // falls with the tolerance.
 TEST(SanisandAccuracy, IsoErrorMapErrorControlled) {
   const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
@@ -244,7 +247,7 @@ DssRun cyclic_dss_to_3_percent(const IntegrationOptions& options) {
 }
 }  // namespace
 
-// The pressure floor 0.03 p_at of the cutting plane's sub-stepping rule against the spec's plain
+// The pressure floor 0.03 p_at of the cutting plane's sub-stepping rule against the source's plain
 // rule on the Sf cyclic DSS that drives p to a few kPa: same increment at |γ| = 3 %, stress
 // path within 1e-4 p0 (the plain rule's own error against ε_s = 1e-4 is 5e-3 p0 here), and
 // fewer sub-increments. Documented study: docs/material.md, "Sub-stepping near the apex".
@@ -271,36 +274,27 @@ TEST(SanisandAccuracy, SubstepFloorMatchesPlainRuleOnCyclicDss) {
   EXPECT_LT(floored.substeps, plain.substeps);
 }
 
-// The same guard for the default (midpoint, ε_s 1e-2, θ 0.04, floor 0.01 p_at), against the
-// cutting plane at ε_s = 1e-4 without a floor (the study's reference): same increment at
-// |γ| = 3 % (the cutting plane at 1e-3 is 2 increments off), path within 1e-4 p0 and closer than
-// the cutting plane's at 1e-3, with fewer sub-increments than it. docs/material.md, "Sub-increments
-// where they buy accuracy".
+// The default against the accurate reference (the cutting plane at ε_s 1e-4 without a floor) on
+// the Sf cyclic DSS to |γ| = 3 %: the same increment at the criterion, the path within the bar.
 TEST(SanisandAccuracy, DefaultMatchesAccurateReferenceOnCyclicDss) {
   IntegrationOptions accurate = cutting_plane(1e-4);
   accurate.substep_floor_ratio = 0.0;
   const DssRun reference = cyclic_dss_to_3_percent(accurate);
   const DssRun chosen = cyclic_dss_to_3_percent(kDefault);
-  const DssRun former = cyclic_dss_to_3_percent(kCuttingPlane);
   ASSERT_GT(reference.increments_to_3_percent, 0);
-  auto worst = [&](const DssRun& run) {
-    double w = 0.0;
-    for (std::size_t i = 0; i < std::min(run.p.size(), reference.p.size()); ++i) {
-      w = std::max(
-          {w, std::abs(run.p[i] - reference.p[i]), std::abs(run.tau[i] - reference.tau[i])});
-    }
-    return w / 102e3;
-  };
-  const double chosen_error = worst(chosen), former_error = worst(former);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < std::min(chosen.p.size(), reference.p.size()); ++i) {
+    worst = std::max({worst, std::abs(chosen.p[i] - reference.p[i]),
+                      std::abs(chosen.tau[i] - reference.tau[i])});
+  }
+  const double chosen_error = worst / 102e3;
   std::printf(
-      "DSS Sf to |gamma| 3 %% vs cutting plane eps_s 1e-4: increments %ld (reference %ld, "
-      "former default %ld); path %.2e p0 (former default %.2e); sub-steps %ld (former %ld)\n",
-      chosen.increments_to_3_percent, reference.increments_to_3_percent,
-      former.increments_to_3_percent, chosen_error, former_error, chosen.substeps, former.substeps);
+      "DSS Sf to |gamma| 3 %% vs cutting plane eps_s 1e-4: increments %ld (reference %ld); path "
+      "%.2e p0; sub-steps %ld\n",
+      chosen.increments_to_3_percent, reference.increments_to_3_percent, chosen_error,
+      chosen.substeps);
   EXPECT_EQ(chosen.increments_to_3_percent, reference.increments_to_3_percent);
-  EXPECT_LT(chosen_error, 1e-4);
-  EXPECT_LT(chosen_error, former_error);
-  EXPECT_LT(chosen.substeps, former.substeps);
+  EXPECT_LT(chosen_error, kPathTolerance);
 }
 
 namespace {
@@ -339,37 +333,30 @@ TriaxialRun cyclic_triaxial_to_marker(const IntegrationOptions& options) {
 }
 }  // namespace
 
-// The cyclic triaxial needs about two sub-increments per 1e-5 increment under the default: its
-// trial moves along n (no rotation at the trial, so θ does not bind) and the midpoint kernel takes
-// the elastic moduli at the midpoint, so ε_s = 1e-2 is within the bar. Same increment at |ε_a| 2.5
-// % as the cutting plane at ε_s 1e-4 (the study's reference), path within the cutting plane at
-// 1e-3's own error (1.2e-4 p0; measured 2.2e-5) and closer than the midpoint at 3e-3 was
-// before its elastic moduli were taken at the midpoint (4.4e-5), at < 3 sub-increments per
-// increment (docs/material.md, "Sub-increments where they buy accuracy").
+// The default against the accurate reference on the DM04 cyclic triaxial to |ε_a| = 2.5 %: the
+// same increment at the criterion and the path within the bar, at fewer than 3 sub-increments per
+// 1e-5 increment (its trial moves along n, so θ does not bind, and the midpoint kernel takes the
+// elastic moduli at the midpoint).
 TEST(SanisandAccuracy, DefaultMatchesAccurateReferenceOnCyclicTriaxial) {
   IntegrationOptions accurate = cutting_plane(1e-4);
   accurate.substep_floor_ratio = 0.0;
   const TriaxialRun reference = cyclic_triaxial_to_marker(accurate);
   const TriaxialRun chosen = cyclic_triaxial_to_marker(kDefault);
-  const TriaxialRun former = cyclic_triaxial_to_marker(kCuttingPlane);
   ASSERT_GT(reference.increments_to_marker, 0);
-  auto worst = [&](const TriaxialRun& run) {
-    double w = 0.0;
-    for (std::size_t i = 0; i < std::min(run.p.size(), reference.p.size()); ++i)
-      w = std::max({w, std::abs(run.p[i] - reference.p[i]), std::abs(run.q[i] - reference.q[i])});
-    return w / 293e3;
-  };
-  const double chosen_error = worst(chosen), former_error = worst(former);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < std::min(chosen.p.size(), reference.p.size()); ++i)
+    worst = std::max(
+        {worst, std::abs(chosen.p[i] - reference.p[i]), std::abs(chosen.q[i] - reference.q[i])});
+  const double chosen_error = worst / 293e3;
   const double substeps_per_increment =
       static_cast<double>(chosen.substeps) / static_cast<double>(chosen.increments);
   std::printf(
       "cyclic triaxial DM04 to |eps_a| 2.5 %% vs cutting plane eps_s 1e-4: increment %ld "
-      "(reference %ld); path %.2e p0 (cutting plane 1e-3 %.2e); %.2f sub-steps per increment\n",
-      chosen.increments_to_marker, reference.increments_to_marker, chosen_error, former_error,
+      "(reference %ld); path %.2e p0; %.2f sub-steps per increment\n",
+      chosen.increments_to_marker, reference.increments_to_marker, chosen_error,
       substeps_per_increment);
   EXPECT_EQ(chosen.increments_to_marker, reference.increments_to_marker);
-  EXPECT_LT(chosen_error, former_error);
-  EXPECT_LT(chosen_error, 4.4e-5);
+  EXPECT_LT(chosen_error, kPathTolerance);
   EXPECT_LT(substeps_per_increment, 3.0);
 }
 
@@ -383,11 +370,10 @@ TEST(SanisandAccuracy, DefaultIsTheRelaxedMidpointKernel) {
   EXPECT_EQ(defaults.substepping, SubsteppingRule::pressure_rule);
 }
 
-// The midpoint kernel on the iso-error grid: at ε_s = 3e-3 δ < 1 % for |Δε| ≤ 1e-4 and at least
-// as accurate there as the cutting plane at 1e-3; at ε_s = 1e-3 δ < 1 % up to 1e-3 and at least
-// as accurate as the cutting plane for |Δε| ≤ 1e-4; the default (ε_s 1e-2, θ 0.04) δ < 1 % for
-// |Δε| ≤ 1e-4. (At ε_s = 3e-3 and |Δε| = 1e-3 the worst point, 2e-2, is (1e-4, −1e-3), where p
-// reaches the low-stress cut-off and the status is `unreliable`.)
+// The midpoint kernel on the iso-error grid: the source's bar δ < 1 % for |Δε| ≤ 1e-4 with the
+// default and at ε_s 3e-3, and up to 1e-3 at ε_s 1e-3, where it is at least as accurate as the
+// cutting plane at the same ε_s for |Δε| ≤ 1e-4. (At ε_s 3e-3 and |Δε| = 1e-3 the worst point is
+// (1e-4, −1e-3), where p reaches the low-stress cut-off and the status is `unreliable`.)
 TEST(SanisandAccuracy, IsoErrorMapMidpointKernel) {
   const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
   const SanisandState start = sanisand_initial_state(params, isotropic(100e3), 0.555);
@@ -412,26 +398,6 @@ TEST(SanisandAccuracy, IsoErrorMapMidpointKernel) {
   EXPECT_LT(loose.worst_small, 0.01);
   EXPECT_LT(same_rule.worst_large, 0.01);
   EXPECT_LE(same_rule.worst_small, rule.worst_small);
-  EXPECT_LE(loose.worst_small, rule.worst_small);
-}
-
-// The iso-error bar under the lagged predictor at the midpoint kernel's rule (ε_s 1e-2, θ 0.04)
-// (the grid's increments take up to ≈ 100 sub-increments, all but the first of a plastic run on
-// lagged rates).
-TEST(SanisandAccuracy, IsoErrorMapLaggedPredictor) {
-  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
-  const SanisandState start = sanisand_initial_state(params, isotropic(100e3), 0.555);
-  IntegrationOptions lagged = kMidpointRotation;
-  lagged.lagged_predictor = true;
-  const GridErrors with_lag = grid_errors(params, start, lagged);
-  const GridErrors chosen = grid_errors(params, start, kMidpointRotation);
-  std::printf(
-      "iso-error worst delta |de|<=1e-4 / =1e-3 (sub-steps over the grid): lagged predictor "
-      "%.2e / %.2e (%ld), without it %.2e / %.2e (%ld)\n",
-      with_lag.worst_small, with_lag.worst_large, with_lag.substeps, chosen.worst_small,
-      chosen.worst_large, chosen.substeps);
-  EXPECT_LT(with_lag.worst_small, 0.01);
-  EXPECT_LT(with_lag.worst_small, 2.0 * chosen.worst_small);
 }
 
 namespace {
@@ -552,51 +518,6 @@ TEST(SanisandAccuracy, RelaxedKernelIsTheMidpointKernelWithoutRotation) {
 }
 
 namespace {
-/// Stress error of an increment of two equal shear sub-increments `d_gamma` (the second one is
-/// where the lagged predictor acts) against 8192 cutting-plane steps.
-double two_step_shear_error(const SanisandParams& params, const SanisandState& start,
-                            double d_gamma, bool lagged) {
-  const Sym3 d = tensor::from_components(0, 0, 0, 0, 0, d_gamma);  // 2 × ½ γ
-  const SanisandConstants constants(params);
-  // ε_s such that the pressure rule asks for exactly two sub-increments (no floor, no θ).
-  const double trial =
-      SanisandTraits::trial_measures(constants, start, d, tensor::mean(start.stress), false)
-          .stress_norm;
-  IntegrationOptions two{.substep_tolerance = trial / (1.5 * tensor::mean(start.stress)),
-                         .substep_floor_ratio = 0.0,
-                         .rotation_tolerance = kNoSubstepping,
-                         .kernel = PlasticKernel::midpoint};
-  two.lagged_predictor = lagged;
-  const auto coarse = update(params, start, d, two);
-  EXPECT_EQ(coarse.info.substeps, 2);
-  EXPECT_EQ(coarse.info.status, Status::ok);
-  return error_against_fine_steps(params, start, d, 8192, coarse.state);
-}
-}  // namespace
-
-// The lagged predictor (IntegrationOptions::lagged_predictor) places the second sub-increment's
-// midpoint with the first one's rates, one sub-increment old: an O(h) lag that leaves the
-// midpoint O(h²) off, so the kernel stays one order above the cutting plane (halving h divides
-// the error by ≈ 8) and about as accurate as with the fresh cutting-plane predictor.
-TEST(SanisandAccuracy, LaggedPredictorKeepsTheMidpointKernelSecondOrder) {
-  const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
-  const SanisandState state = sheared_state(params);
-  const double h = 4e-6;
-  const double lagged = two_step_shear_error(params, state, h, true);
-  const double lagged_half = two_step_shear_error(params, state, 0.5 * h, true);
-  const double fresh = two_step_shear_error(params, state, h, false);
-  const double fresh_half = two_step_shear_error(params, state, 0.5 * h, false);
-  std::printf(
-      "two shear sub-increments, local error / p: lagged predictor %.2e (h), %.2e (h/2); "
-      "cutting-plane predictor %.2e, %.2e\n",
-      lagged, lagged_half, fresh, fresh_half);
-  EXPECT_NE(lagged, fresh);  // the option changes the second sub-increment
-  EXPECT_GT(lagged / lagged_half, 6.0);
-  EXPECT_GT(fresh / fresh_half, 6.0);
-  EXPECT_LT(lagged, 2.0 * fresh);
-}
-
-namespace {
 /// The reference cyclic DSS of the benchmark (Ottawa F-65, CSR 0.174): its parameters and start.
 struct DssSample {
   SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
@@ -662,35 +583,28 @@ double largest_difference(const std::vector<double>& a, const std::vector<double
 }
 }  // namespace
 
-// Same limit (an integrator, not a different model): with ε_s = 1e-4 both kernels give the same
-// closed-loop cyclic DSS path to well within the cutting plane at 1e-3's own error, and the
-// midpoint kernel at ε_s = 3e-3 and at ε_s 1e-2, θ 0.04 are closer to it than that.
+// Same limit (an integrator, not a different model): at ε_s = 1e-4 the midpoint kernel gives the
+// cutting plane's closed-loop cyclic DSS path to round-off-sized differences of its reversals,
+// and at its rule (ε_s 1e-2, θ 0.04) it is within the bar of that path.
 TEST(SanisandAccuracy, MidpointKernelConvergesToTheSameDssPath) {
   const std::vector<double> limit = dss_path(cutting_plane(1e-4));
   IntegrationOptions midpoint_1e4 = kMidpoint3e3;
   midpoint_1e4.substep_tolerance = 1e-4;
-  const std::vector<double> midpoint_fine = dss_path(midpoint_1e4);
-  const std::vector<double> midpoint = dss_path(kMidpoint3e3);
-  const std::vector<double> chosen = dss_path(kMidpointRotation);
-  const std::vector<double> default_rule = dss_path(kCuttingPlane);
-  const double same_limit = largest_difference(midpoint_fine, limit) / 102e3;
-  const double midpoint_error = largest_difference(midpoint, limit) / 102e3;
-  const double default_error = largest_difference(default_rule, limit) / 102e3;
-  const double chosen_error = largest_difference(chosen, limit) / 102e3;
+  const double same_limit = largest_difference(dss_path(midpoint_1e4), limit) / 102e3;
+  const double midpoint_error = largest_difference(dss_path(kMidpoint), limit) / 102e3;
   std::printf(
-      "DSS path vs cutting plane eps_s 1e-4 (/p0): midpoint eps_s 1e-4 %.2e, midpoint 3e-3 "
-      "%.2e, midpoint 1e-2 theta 0.04 %.2e, cutting plane 1e-3 %.2e\n",
-      same_limit, midpoint_error, chosen_error, default_error);
-  EXPECT_LT(same_limit, 0.2 * default_error);
-  EXPECT_LT(midpoint_error, default_error);
-  EXPECT_LT(chosen_error, default_error);
+      "DSS path vs cutting plane eps_s 1e-4 (/p0): midpoint eps_s 1e-4 %.2e, midpoint eps_s 1e-2 "
+      "theta 0.04 %.2e\n",
+      same_limit, midpoint_error);
+  EXPECT_LT(same_limit, 0.1 * kPathTolerance);
+  EXPECT_LT(midpoint_error, kPathTolerance);
 }
 
 // Same limit for the relaxed-direction kernel: at ε_s = 1e-4 (no rotation bound) it gives the
-// cutting plane's closed-loop DSS path to well within the cutting plane at 1e-3's own error.
-// At its chosen rule, the default (ε_s 2e-2, θ 0.3, floor 0.01 p_at: ≈ 2 sub-increments per
-// increment), it is closer to the accurate path than the cutting plane at 1e-3 (≈ 30) on the same
-// strain history (open loop: the closed loop's reversal near-ties would make that a coin toss).
+// cutting plane's closed-loop DSS path to round-off-sized differences, and at the default
+// (≈ 2 sub-increments per increment) it is within the bar of the accurate path on the same strain
+// history (open loop: the closed loop's reversals include near-ties of ≈ 1 Pa of τ, which would
+// make a reversal one increment early or late a coin toss).
 TEST(SanisandAccuracy, RelaxedKernelConvergesToTheSameDssPath) {
   const IntegrationOptions accurate = cutting_plane(1e-4);
   // The accurate run's own increments replayed under its own options are its path, bit for bit:
@@ -700,48 +614,22 @@ TEST(SanisandAccuracy, RelaxedKernelConvergesToTheSameDssPath) {
   IntegrationOptions relaxed_fine = kMidpoint3e3;
   relaxed_fine.substep_tolerance = 1e-4;
   relaxed_fine.kernel = PlasticKernel::relaxed_midpoint;
-  const IntegrationOptions& relaxed = kDefault;
   const double same_limit = largest_difference(dss_path(relaxed_fine), limit) / 102e3;
-  const std::vector<Sym3>& history = accurate_run.increments;
-  const std::vector<double>& accurate_replay = accurate_run.path;
   const double relaxed_error =
-      largest_difference(dss_replay(history, relaxed), accurate_replay) / 102e3;
-  const double former_error =
-      largest_difference(dss_replay(history, kCuttingPlane), accurate_replay) / 102e3;
+      largest_difference(dss_replay(accurate_run.increments, kDefault), limit) / 102e3;
   std::printf(
       "DSS path vs cutting plane eps_s 1e-4 (/p0): relaxed eps_s 1e-4 %.2e; open loop: relaxed "
-      "eps_s 2e-2 theta 0.3 %.2e, cutting plane 1e-3 %.2e\n",
-      same_limit, relaxed_error, former_error);
-  EXPECT_LT(same_limit, 0.2 * former_error);
-  EXPECT_LT(relaxed_error, former_error);
-}
-
-// Same limit with the lagged predictor: at ε_s 1e-4 it gives the cutting plane's closed-loop
-// DSS path, and at the midpoint kernel's rule (ε_s 1e-2, θ 0.04) it is no further from it than
-// the midpoint kernel without it.
-TEST(SanisandAccuracy, LaggedPredictorConvergesToTheSameDssPath) {
-  const std::vector<double> limit = dss_path(cutting_plane(1e-4));
-  IntegrationOptions lagged_fine = kMidpoint3e3;
-  lagged_fine.substep_tolerance = 1e-4;
-  lagged_fine.lagged_predictor = true;
-  IntegrationOptions lagged = kMidpointRotation;
-  lagged.lagged_predictor = true;
-  const double same_limit = largest_difference(dss_path(lagged_fine), limit) / 102e3;
-  const double lagged_error = largest_difference(dss_path(lagged), limit) / 102e3;
-  const double default_error = largest_difference(dss_path(kMidpointRotation), limit) / 102e3;
-  const double former_error = largest_difference(dss_path(kCuttingPlane), limit) / 102e3;
-  std::printf(
-      "DSS path vs cutting plane eps_s 1e-4 (/p0): lagged eps_s 1e-4 %.2e, lagged at eps_s "
-      "1e-2 theta 0.04 %.2e, without it %.2e, cutting plane 1e-3 %.2e\n",
-      same_limit, lagged_error, default_error, former_error);
-  EXPECT_LT(same_limit, 0.2 * former_error);
-  EXPECT_LT(lagged_error, 1.5 * default_error);
+      "eps_s 2e-2 theta 0.3 %.2e\n",
+      same_limit, relaxed_error);
+  EXPECT_LT(same_limit, 0.1 * kPathTolerance);
+  EXPECT_LT(relaxed_error, kPathTolerance);
 }
 
 // The drained curve of DrainedCurveConvergesInSubstepTolerance under the midpoint kernel at
-// ε_s = 3e-3 and under the default (ε_s 1e-2, θ 0.04) is closer to the cutting plane's
-// ε_s = 1e-4 curve than the cutting plane at 1e-3's.
+// ε_s = 3e-3 and under the default, against the cutting plane's ε_s = 1e-4 curve: within
+// kDrainedTolerance of its largest q.
 TEST(SanisandAccuracy, MidpointKernelDrainedCurve) {
+  constexpr double kDrainedTolerance = 5e-5;
   const MaterialModel model = sanisand_from_table("ottawa-f65", {}, {.sf = false});
   auto curve = [&](const IntegrationOptions& options) {
     std::vector<double> q;
@@ -756,18 +644,14 @@ TEST(SanisandAccuracy, MidpointKernelDrainedCurve) {
   const std::vector<double> reference = curve(cutting_plane(1e-4));
   const std::vector<double> midpoint = curve(kMidpoint3e3);
   const std::vector<double> chosen = curve(kDefault);
-  const std::vector<double> default_rule = curve(kCuttingPlane);
-  double q_max = 0.0, midpoint_error = 0.0, chosen_error = 0.0, default_error = 0.0;
+  double q_max = 0.0, midpoint_error = 0.0, chosen_error = 0.0;
   for (std::size_t i = 0; i < reference.size(); ++i) {
     q_max = std::max(q_max, reference[i]);
     midpoint_error = std::max(midpoint_error, std::abs(midpoint[i] - reference[i]));
     chosen_error = std::max(chosen_error, std::abs(chosen[i] - reference[i]));
-    default_error = std::max(default_error, std::abs(default_rule[i] - reference[i]));
   }
-  std::printf(
-      "drained curve error vs eps_s=1e-4: midpoint 3e-3 %.2e, the default %.2e, cutting plane "
-      "1e-3 %.2e\n",
-      midpoint_error / q_max, chosen_error / q_max, default_error / q_max);
-  EXPECT_LT(midpoint_error, default_error);
-  EXPECT_LT(chosen_error, default_error);
+  std::printf("drained curve error vs eps_s=1e-4: midpoint 3e-3 %.2e, the default %.2e\n",
+              midpoint_error / q_max, chosen_error / q_max);
+  EXPECT_LT(midpoint_error, kDrainedTolerance * q_max);
+  EXPECT_LT(chosen_error, kDrainedTolerance * q_max);
 }

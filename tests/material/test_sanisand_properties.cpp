@@ -1,4 +1,4 @@
-// Property tests over seeded random states and increments (spec 01 integration contract).
+// Property tests over seeded random states and increments (the contract of an update, docs/material.md).
 // The default run uses 10^4 cases; test_sanisand_long.cpp repeats them with 10^6 in the
 // executable test_material_long, which `make validate` runs and ctest does not.
 
@@ -29,7 +29,7 @@ TEST(SanisandProperties, RandomOnePercentIncrementsWithDefaultOptions) {
   const SanisandParams params = sanisand_from_table("ottawa-f65");
   const RobustnessTally tally = check_robustness(params, 200, 1e-2, 5);
   EXPECT_EQ(tally.failed, 0) << tally;
-  // The former default (cutting plane, ε_s 1e-3, floor 0.03 p_at) keeps its guard.
+  // The cutting plane at the source's ε_s 1e-3 (floor 0.03 p_at).
   const RobustnessTally cutting_plane = check_robustness(params, 200, 1e-2, 5,
                                                          {.substep_tolerance = 1e-3,
                                                           .substep_floor_ratio = 0.03,
@@ -92,49 +92,4 @@ TEST(SanisandProperties, RelaxedKernelRandomStatesAndIncrements) {
                                                   .rotation_tolerance = 0.3,
                                                   .kernel = PlasticKernel::relaxed_midpoint});
   EXPECT_EQ(small.failed, 0) << small;
-}
-
-// The lagged predictor under the same contract, at the default's rule and with coarse
-// sub-increments (where the lagged rates are furthest from the midpoint's and its pass falls
-// back to the cutting-plane predictor most often).
-TEST(SanisandProperties, LaggedPredictorRandomStatesAndIncrements) {
-  // The reference model: the option leaves Sf models on the cutting-plane predictor.
-  const SanisandParams reference = sanisand_from_table("ottawa-f65", {}, {.sf = false});
-  IntegrationOptions coarse_lagged = coarse_options(PlasticKernel::midpoint);
-  coarse_lagged.lagged_predictor = true;
-  const RobustnessTally coarse = check_robustness(reference, 5000, 1e-2, 20261214, coarse_lagged);
-  EXPECT_LE(coarse.failed, 5) << coarse;
-  // The midpoint kernel's rule (the option acts on that kernel only).
-  IntegrationOptions default_options{
-      .substep_tolerance = 1e-2, .rotation_tolerance = 0.04, .kernel = PlasticKernel::midpoint};
-  default_options.lagged_predictor = true;
-  const RobustnessTally small =
-      check_robustness(sanisand_from_table("toyoura-dm04"), 2000, 1e-4, 8, default_options);
-  EXPECT_EQ(small.failed, 0) << small;
-  const RobustnessTally medium = check_robustness(reference, 300, 1e-3, 31, default_options);
-  EXPECT_EQ(medium.failed, 0) << medium;
-}
-
-// With Sf on the option changes nothing: the Sf DSS through liquefaction (p down to a few kPa,
-// l > 0) is bitwise that of the midpoint kernel without it.
-TEST(SanisandProperties, LaggedPredictorLeavesSfModelsUnchanged) {
-  const SanisandParams params = sanisand_from_table("ottawa-f65");
-  ASSERT_TRUE(params.sf);
-  // At the midpoint kernel's rule: the option acts on that kernel only.
-  const IntegrationOptions midpoint{
-      .substep_tolerance = 1e-2, .rotation_tolerance = 0.04, .kernel = PlasticKernel::midpoint};
-  IntegrationOptions lagged = midpoint;
-  lagged.lagged_predictor = true;
-  const SanisandState initial =
-      sanisand_initial_state(params, tensor::from_components(51e3, 51e3, 102e3, 0, 0, 0), 0.5836);
-  SanisandState with_default = initial, with_lag = initial;
-  double direction = 1.0;
-  for (int i = 0; i < 8000; ++i) {
-    const Sym3 d = tensor::from_components(0, 0, 0, 0, 0, 0.5 * direction * 1e-5);
-    with_default = update(params, with_default, d, midpoint).state;
-    with_lag = update(params, with_lag, d, lagged).state;
-    ASSERT_EQ(with_default, with_lag) << "increment " << i;
-    if (direction * with_default.stress(0, 2) >= 0.174 * 102e3) direction = -direction;
-  }
-  EXPECT_GT(with_default.liquefaction_factor, 0.0);
 }

@@ -17,7 +17,9 @@ struct TriaxialStep {
   double volumetric_strain = 0.0;
 };
 
-inline double p_of(const MaterialState& s) { return tensor::mean(stress(s)); }
+inline double p_of(const MaterialState& s) {
+  return tensor::mean(stress(s));
+}
 /// Signed q = σ_zz − σ_xx (positive in compression).
 inline double q_of(const MaterialState& s) {
   const Sym3 sigma = stress(s);
@@ -51,6 +53,8 @@ inline TriaxialStep undrained_step(const MaterialModel& model, const TriaxialSte
   return {result.state, result.info, start.axial_strain + d_axial, start.volumetric_strain};
 }
 
-inline Sym3 isotropic(double p) { return p * Sym3::Identity(); }
+inline Sym3 isotropic(double p) {
+  return p * Sym3::Identity();
+}
 
 }  // namespace liquefy::material::testing
