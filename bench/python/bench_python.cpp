@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (argv[i][0] != '-') rounds = std::max(1, std::atoi(argv[i]));
   }
-  const bench::Workload& w = bench::issue_workloads()[5].history();  // CyclicDSS_OttawaReference
+  const bench::Workload& w = bench::benchmark_workloads()[5].history();  // CyclicDSS_OttawaReference
   const IntegrationOptions options{};  // the library's defaults, as liquefy.Material's
   const auto n = w.increments.size();
 
