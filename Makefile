@@ -10,10 +10,12 @@ setup:
 build-release: setup
 	@cmake --preset release >/dev/null
 	@cmake --build --preset release -j $(JOBS)
+	@bash scripts/link_python
 
 build-ci: setup
 	@cmake --preset ci >/dev/null
 	@cmake --build --preset ci -j $(JOBS)
+	@bash scripts/link_python
 
 run: build-release
 	@bash scripts/flagship build/release

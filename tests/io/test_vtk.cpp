@@ -244,21 +244,23 @@ TEST(Vtk, PvdListsFramesRelativeAndIsRewrittenEachAdd) {
   fs::remove_all(dir);
 }
 
-// When ParaView's Python modules are installed, let VTK itself read what we wrote.
-TEST(Vtk, ParaViewReaderAcceptsOurFiles) {
-  // The distribution's Python carries ParaView's modules even when another python3 is first
-  // on PATH (pyenv); pvpython always does but starts slowly.
+// VTK itself (Debian's python3-vtk9, which scripts/setup installs) reads what we wrote: the
+// .vtu files with the XML reader ParaView uses, and the .pvd collection with ParaView's own
+// reader when ParaView's modules are present, otherwise by VTK's XML reader on each data set
+// the collection names (the time values and files as ParaView would see them).
+TEST(Vtk, VtkReaderAcceptsOurFiles) {
+  // The distribution's Python carries the VTK modules even when another python3 is first on
+  // PATH (pyenv); pvpython always does but starts slowly.
   std::string python;
   for (const char* candidate : {"/usr/bin/python3", "python3", "pvpython"}) {
-    const std::string probe = std::string(candidate) +
-                              " -c 'import vtkmodules.vtkIOXML, "
-                              "paraview.modules.vtkPVVTKExtensionsIOCore' >/dev/null 2>&1";
+    const std::string probe =
+        std::string(candidate) + " -c 'import vtkmodules.vtkIOXML' >/dev/null 2>&1";
     if (std::system(probe.c_str()) == 0) {
       python = candidate;
       break;
     }
   }
-  if (python.empty()) GTEST_SKIP() << "vtkmodules (ParaView's Python) not installed";
+  if (python.empty()) GTEST_SKIP() << "vtkmodules (python3-vtk9) not installed";
   const fs::path dir =
       fs::temp_directory_path() / ("liquefy_io_vtkread_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -269,7 +271,6 @@ TEST(Vtk, ParaViewReaderAcceptsOurFiles) {
   pvd.add(1.0, dir / "ascii.vtu");
   std::ofstream(dir / "read.py") << R"(import sys
 from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
-from paraview.modules.vtkPVVTKExtensionsIOCore import vtkPVDReader  # what ParaView opens .pvd with
 for name in ("binary.vtu", "ascii.vtu"):
     r = vtkXMLUnstructuredGridReader()
     r.SetFileName(sys.argv[1] + "/" + name)
@@ -282,14 +283,30 @@ for name in ("binary.vtu", "ascii.vtu"):
     assert v.GetNumberOfComponents() == 3 and v.GetTuple3(2) == (-1.0, 0.5, 0.0), v.GetTuple3(2)
     f = g.GetCellData().GetArray("normal_force_n")
     assert f.GetValue(4) == 2.5
-from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as pipeline
-c = vtkPVDReader()
-c.SetFileName(sys.argv[1] + "/series.pvd")
-c.UpdateInformation()
-steps = c.GetOutputInformation(0).Get(pipeline.TIME_STEPS())
-assert tuple(steps) == (0.0, 1.0), steps
-c.Update()
-assert c.GetOutputDataObject(0).GetNumberOfPoints() == 3
+try:
+    from paraview.modules.vtkPVVTKExtensionsIOCore import vtkPVDReader  # what ParaView opens .pvd with
+except ImportError:
+    vtkPVDReader = None
+if vtkPVDReader is not None:
+    from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as pipeline
+    c = vtkPVDReader()
+    c.SetFileName(sys.argv[1] + "/series.pvd")
+    c.UpdateInformation()
+    steps = c.GetOutputInformation(0).Get(pipeline.TIME_STEPS())
+    assert tuple(steps) == (0.0, 1.0), steps
+    c.Update()
+    assert c.GetOutputDataObject(0).GetNumberOfPoints() == 3
+else:
+    import os, xml.etree.ElementTree as ET
+    root = ET.parse(sys.argv[1] + "/series.pvd").getroot()
+    assert root.get("type") == "Collection", root.get("type")
+    sets = root.find("Collection").findall("DataSet")
+    assert [float(d.get("timestep")) for d in sets] == [0.0, 1.0], [d.get("timestep") for d in sets]
+    for d in sets:
+        r = vtkXMLUnstructuredGridReader()
+        r.SetFileName(os.path.join(sys.argv[1], d.get("file")))
+        r.Update()
+        assert r.GetOutput().GetNumberOfPoints() == 3, d.get("file")
 print("ok")
 )";
   const std::string command =

@@ -18,6 +18,9 @@ def test_pip_install_into_a_fresh_environment(tmp_path):
     environment = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     environment["LIQUEFY_PREBUILT"] = "1"  # the module this build wrote; no second CMake build
     environment["PIP_NO_INDEX"] = "1"
+    # The user site may hold the checkout's liquefy.pth (scripts/link_python): the installed
+    # copy must be the one imported.
+    environment["PYTHONNOUSERSITE"] = "1"
     done = subprocess.run([str(python), "-m", "pip", "install", "--no-build-isolation",
                            "--no-index", "--quiet", str(ROOT)],
                           capture_output=True, text=True, env=environment, cwd=tmp_path)
