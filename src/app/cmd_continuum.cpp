@@ -7,13 +7,14 @@
 #include <nlohmann/json.hpp>
 
 #include "app/command.hpp"
-#include "continuum/slope_case.hpp"
+#include "continuum/study.hpp"
 
 namespace {
 
 void run_continuum(liquefy::app::RunContext& ctx) {
   liquefy::io::TableReader root = ctx.case_file.root();
-  const auto result = liquefy::continuum::run_slope_case(root, ctx.out_dir, ctx.quiet);
+  const auto result =
+      liquefy::continuum::run_continuum_case(ctx.case_file, root, ctx.out_dir, ctx.quiet);
   ctx.quantities = result.quantities;
   nlohmann::json summary;
   summary["interrupted"] = result.interrupted;
@@ -31,6 +32,7 @@ void run_continuum(liquefy::app::RunContext& ctx) {
   summary["warnings"] = warnings;
   ctx.warnings.insert(ctx.warnings.end(), warnings.begin(), warnings.end());
   ctx.manifest.extra_json = summary.dump();
+  ctx.manifest.result_type = result.result_type;
 }
 
 const liquefy::app::Registrar registrar{liquefy::app::CaseCommand{

@@ -53,6 +53,18 @@ Grid read_mesh(TableReader root) {
   return layered_mesh(spec);
 }
 
+/// Height of the ground surface (the "surface" node group) at x, linear between its nodes.
+double surface_height(const Grid& grid, double x) {
+  std::vector<Point2> surface;
+  for (int n : grid.node_group("surface")) surface.push_back(grid.nodes[n]);
+  std::sort(surface.begin(), surface.end(), [](Point2 a, Point2 b) { return a.x < b.x; });
+  Polyline line;
+  for (const Point2& p : surface) {
+    if (line.vertices.empty() || p.x > line.vertices.back().x) line.vertices.push_back(p);
+  }
+  return line.at(x);
+}
+
 Axis read_axis(TableReader& t) {
   return t.choice("axis", {"x", "z"}) == "x" ? Axis::x : Axis::z;
 }
@@ -275,7 +287,15 @@ CaseConfig read_case(TableReader& root) {
       config.recorders.push_back(r);
       continue;
     }
-    const Point2 p{t.real("x", Range::any()), t.real("z", Range::any())};
+    // A point by its height z or by its depth below the ground surface at x (the sensors of a
+    // centrifuge model are placed by depth).
+    Point2 p{t.real("x", Range::any()), 0.0};
+    if (t.has("depth")) {
+      if (t.has("z")) throw input_error("give either z or depth, not both", t.context("depth"));
+      p.z = surface_height(grid, p.x) - t.real("depth", Range::any());
+    } else {
+      p.z = t.real("z", Range::any());
+    }
     r.index = r.kind == RecorderKind::node ? grid.nearest_node(p) : grid.nearest_zone(p);
     if (r.kind == RecorderKind::node) grid.node_groups["recorder." + r.name] = {r.index};
     if (r.kind == RecorderKind::zone) {
@@ -307,7 +327,12 @@ CaseConfig read_case(TableReader& root) {
     }
   }
   if (auto t = root.optional_table("solver")) {
-    // Off: the triangles of an overlay keep their own mean stress (no drift correction).
+    // "zone": the whole state averaged over the zone after each update (the source's A.3.4);
+    // "triangles": per-triangle states, with the overlay mean-stress averaging unless
+    // pressure_averaging = false.
+    config.zone_state = t->choice("zone_state", {"zone", "triangles"}, "zone") == "zone"
+                            ? ZoneStateMode::zone
+                            : ZoneStateMode::triangles;
     config.pressure_averaging = t->boolean("pressure_averaging", true);
     t->finish();
   }
@@ -364,9 +389,15 @@ CaseConfig read_case(TableReader& root) {
     MotionEntry m = read_motion(t);
     config.motions[m.name] = std::move(m);
   }
+  std::optional<long long> statistics_stage;
+  ErrorContext statistics_context;
   if (auto t = root.optional_table("output")) {
     config.output.vtk_interval = t->real("vtk_interval_s", Range::non_negative(), 0.0);
     config.output.spectrum_periods = t->reals("spectrum_periods_s", Range::positive(), {});
+    if (t->has("statistics_stage")) {
+      statistics_context = t->context("statistics_stage");
+      statistics_stage = t->integer("statistics_stage", 0, 100000);
+    }
     t->finish();
   }
   if (config.output.spectrum_periods.empty()) {
@@ -379,17 +410,73 @@ CaseConfig read_case(TableReader& root) {
     config.stages.push_back(
         read_stage(st, config.materials_by_name, config.motions, config.fluid.on));
   }
+  if (statistics_stage) {
+    const auto k = static_cast<std::size_t>(*statistics_stage);
+    if (k >= config.stages.size() || !config.stages[k].dynamic) {
+      statistics_context.value = std::to_string(*statistics_stage);
+      statistics_context.allowed = "the index of a dynamic [[stage]]";
+      throw input_error("statistics_stage is not a dynamic stage", statistics_context);
+    }
+    config.output.statistics_stage = k;
+  } else {
+    config.output.statistics_stage = config.stages.size();
+    for (std::size_t k = 0; k < config.stages.size(); ++k) {
+      const StageConfig& sc = config.stages[k];
+      if (!sc.dynamic) continue;
+      const bool shaken = !sc.velocities.empty() || sc.compliant_base.has_value();
+      if (shaken && config.output.statistics_stage == config.stages.size()) {
+        config.output.statistics_stage = k;
+      }
+    }
+    if (config.output.statistics_stage == config.stages.size()) {
+      // No input motion: the last dynamic stage (or none at all).
+      for (std::size_t k = 0; k < config.stages.size(); ++k) {
+        if (config.stages[k].dynamic) config.output.statistics_stage = k;
+      }
+    }
+  }
+  {
+    // Every node recorder by default.
+    std::vector<std::string> nodes;
+    for (const Recorder& r : config.recorders)
+      if (r.kind == RecorderKind::node) nodes.push_back(r.name);
+    SummaryConfig& summary = config.summary;
+    summary.displacement = summary.pore_pressure = summary.acceleration = nodes;
+    if (auto t = root.optional_table("summary")) {
+      summary.frequency_hz = t->real("frequency_hz", Range::positive(), 1.0);
+      for (auto [key, list] : {std::pair{"displacement", &summary.displacement},
+                               std::pair{"pore_pressure", &summary.pore_pressure},
+                               std::pair{"acceleration", &summary.acceleration}}) {
+        *list = t->strings(key, nodes);
+        for (const std::string& name : *list) {
+          if (std::find(nodes.begin(), nodes.end(), name) == nodes.end()) {
+            ErrorContext context = t->context(key);
+            context.value = name;
+            context.allowed = "the name of a node [[recorder]]";
+            throw input_error(fmt::format("no node recorder '{}'", name), context);
+          }
+        }
+      }
+      t->finish();
+    }
+  }
   if (auto t = root.optional_table("checkpoint")) {
     config.checkpoint.interval = t->real("interval_s", Range::non_negative(), 0.0);
     config.checkpoint.before_stages = t->boolean("before_stages", false);
     t->finish();
   }
   if (auto t = root.optional_table("restart")) {
-    RestartConfig restart;
-    restart.context = t->context("checkpoint");
-    restart.path = t->path("checkpoint");
+    if (t->has("study")) {
+      config.restart_study = t->path("study");
+      if (t->has("checkpoint"))
+        throw input_error("give either checkpoint or study, not both", t->context("study"));
+    } else {
+      RestartConfig restart;
+      restart.context = t->context("checkpoint");
+      restart.path = t->path("checkpoint");
+      config.restart = std::move(restart);
+    }
     t->finish();
-    config.restart = std::move(restart);
   }
   root.finish();
   return config;

@@ -105,6 +105,17 @@ struct FluidConfig {
 struct OutputConfig {
   double vtk_interval = 0.0;
   std::vector<double> spectrum_periods;  ///< [s]
+  /// The dynamic stage whose rows give the unprefixed statistics and spectra.csv: by default
+  /// the first one that applies an input motion (the shaking), else the last dynamic stage.
+  std::size_t statistics_stage = 0;
+};
+
+/// [summary]: what summary.csv / summary.json report per model, from the statistics stage.
+struct SummaryConfig {
+  double frequency_hz = 1.0;              ///< S_a (5 %) at this frequency
+  std::vector<std::string> displacement;  ///< node recorders: lateral displacement rel. to the base
+  std::vector<std::string> pore_pressure;  ///< node recorders: peak r_u and excess pore pressure
+  std::vector<std::string> acceleration;   ///< node recorders: S_a at frequency_hz
 };
 
 struct CheckpointConfig {
@@ -123,6 +134,7 @@ struct CaseConfig {
   Grid grid;
   std::vector<Recorder> recorders;
   std::optional<bool> pressure_averaging;
+  ZoneStateMode zone_state = ZoneStateMode::zone;
   double gravity = 9.81;
   /// [integration]: one set of options for every zone's material update.
   material::IntegrationOptions integration;
@@ -131,9 +143,12 @@ struct CaseConfig {
   FluidConfig fluid;
   std::map<std::string, MotionEntry> motions;
   OutputConfig output;
+  SummaryConfig summary;
   std::vector<StageConfig> stages;
   CheckpointConfig checkpoint;
   std::optional<RestartConfig> restart;
+  /// [restart] study: a study folder whose variants continue from their checkpoint.ckpt.
+  std::optional<std::filesystem::path> restart_study;
 };
 
 /// Reads every table of the case (calling root.finish()), so a bad key fails before a long run.

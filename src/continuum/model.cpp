@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <istream>
 #include <limits>
 #include <map>
@@ -431,16 +432,55 @@ void Model::prepare_dynamic(const DynamicOptions& options) {
   dynamic_masses_ = true;
 }
 
-[[noreturn]] void Model::material_failure(int z, int t, int substeps) const {
+material::MaterialUpdate Model::retry_update(Zone& zone, const material::MaterialState& start,
+                                             const Sym3& increment) const {
+  // The documented retry (docs/continuum.md, "Material update retries"): the same increment
+  // in 4, then 16, then 64 equal parts, each integrated from the end of the previous one.
+  material::MaterialUpdate result{start, {}, Mat6::Zero()};
+  result.info.status = material::Status::failed;
+  for (const int parts : {4, 16, 64}) {
+    ++zone.retries;
+    material::MaterialUpdate part{start, {}, Mat6::Zero()};
+    int substeps = 0;
+    bool ok = true;
+    for (int i = 0; i < parts && ok; ++i) {
+      part = material::update(zone.model, part.state, increment / parts, integration_);
+      substeps += part.info.substeps;
+      ok = part.info.status != material::Status::failed;
+    }
+    result.info.substeps = substeps;
+    if (ok) {
+      part.info.substeps = substeps;
+      return part;
+    }
+  }
+  ++zone.retries_failed;
+  result.state = start;
+  return result;
+}
+
+[[noreturn]] void Model::material_failure(const Failure& failure) const {
+  const int z = failure.zone, t = failure.triangle;
   const Sym3 s = material::stress(zones_[z].state[t]);
+  const Sym3& d = failure.increment;
   throw Error(
       ErrorKind::numerical,
       fmt::format("material update failed in zone {} (triangle {}, model {}) during {} at t = "
-                  "{:.6g} s, step {}: "
-                  "stress xx={:.6g} yy={:.6g} zz={:.6g} xz={:.6g} Pa, e={:.4f}, substeps {}",
+                  "{:.6g} s, step {}, also in 4, 16 and 64 parts: "
+                  "stress xx={:.6g} yy={:.6g} zz={:.6g} xz={:.6g} Pa, e={:.4f}, substeps {}; "
+                  "strain increment (compression positive) xx={:.17g} yy={:.17g} zz={:.17g} "
+                  "xz={:.17g}; start state: {}",
                   z, t, material::model_name(zones_[z].model), stage_name_, time_, steps_, s(0, 0),
-                  s(1, 1), s(2, 2), s(0, 2), material::void_ratio(zones_[z].state[t]), substeps),
+                  s(1, 1), s(2, 2), s(0, 2), material::void_ratio(zones_[z].state[t]),
+                  failure.substeps, d(0, 0), d(1, 1), d(2, 2), d(0, 2),
+                  material::describe(zones_[z].state[t])),
       {.key = fmt::format("zone.{}", z)});
+}
+
+std::uint64_t Model::material_retries() const {
+  std::uint64_t count = 0;
+  for (const Zone& zone : zones_) count += zone.retries;
+  return count;
 }
 
 namespace {
@@ -484,6 +524,77 @@ void Model::average_overlay_pressure(int z) {
   }
 }
 
+namespace {
+// States of the library are plain aggregates of doubles (Sym3 is a fixed-size Eigen matrix of
+// doubles; no flags, no heap: the checkpoint stores them as bytes too), so the zone average
+// of A.3.4 is the weighted mean of their doubles, field by field.
+template <class State>
+constexpr bool kAllDoubles = sizeof(State) % sizeof(double) == 0 && alignof(State) <= 16;
+static_assert(sizeof(material::LinearElasticState) == sizeof(Sym3) + sizeof(double));
+static_assert(sizeof(material::MohrCoulombState) == sizeof(Sym3) + 2 * sizeof(double));
+static_assert(sizeof(Sym3) == 9 * sizeof(double));
+
+template <class State>
+State weighted_mean(const std::array<material::MaterialState, 4>& states,
+                    const std::array<double, 4>& weights) {
+  static_assert(kAllDoubles<State> && std::is_standard_layout_v<State>);
+  constexpr std::size_t count = sizeof(State) / sizeof(double);
+  std::array<double, count> sum{};
+  for (int t = 0; t < 4; ++t) {
+    std::array<double, count> values;
+    std::memcpy(values.data(), &std::get<State>(states[t]), sizeof(State));
+    for (std::size_t i = 0; i < count; ++i) sum[i] += weights[t] * values[i];
+  }
+  State mean = std::get<State>(states[0]);
+  std::memcpy(static_cast<void*>(&mean), sum.data(), sizeof(State));
+  return mean;
+}
+
+bool same_bits(const material::MaterialState& a, const material::MaterialState& b) {
+  return std::visit(
+      [&](const auto& x) {
+        using State = std::decay_t<decltype(x)>;
+        return std::memcmp(&x, &std::get<State>(b), sizeof(State)) == 0;
+      },
+      a);
+}
+}  // namespace
+
+void Model::average_zone_state(int z) {
+  Zone& zone = zones_[z];
+  // A homogeneously strained zone (all four updates alike) is left bitwise untouched: a
+  // weighted mean of equal numbers need not round back to them.
+  if (same_bits(zone.state[0], zone.state[1]) && same_bits(zone.state[0], zone.state[2]) &&
+      same_bits(zone.state[0], zone.state[3]))
+    return;
+  const QuadGeometry& g = geometry_[z];
+  std::array<double, 4> weights;
+  for (int overlay = 0; overlay < 2; ++overlay) {
+    const double a1 = g.triangle_area[2 * overlay], a2 = g.triangle_area[2 * overlay + 1];
+    weights[2 * overlay] = 0.5 * a1 / (a1 + a2);
+    weights[2 * overlay + 1] = 0.5 * a2 / (a1 + a2);
+  }
+  material::MaterialState mean = std::visit(
+      [&](const auto& first) -> material::MaterialState {
+        using State = std::decay_t<decltype(first)>;
+        return weighted_mean<State>(zone.state, weights);
+      },
+      zone.state[0]);
+  const auto ratio = material::yield_function_ratio(zone.model, mean);
+  if (ratio && *ratio > integration_.yield_tolerance) {
+    ++zone.drift_corrections;
+    auto corrected = material::drift_correct(zone.model, mean, integration_);
+    if (corrected.info.status == material::Status::failed) {
+      // Each triangle's own integrated state is on or inside the surface: keep them rather
+      // than a state outside, and count it (Model::drift_fallbacks).
+      ++zone.drift_fallbacks;
+      return;
+    }
+    mean = std::move(corrected.state);
+  }
+  for (auto& state : zone.state) state = mean;
+}
+
 void Model::zone_pass(double dt, bool dynamic, bool update_fluid) {
   const int nz = zone_count();
   const double mobility_scale = fluid_enabled_ ? 1.0 / fluid_.water_unit_weight : 0.0;
@@ -516,13 +627,17 @@ void Model::zone_pass(double dt, bool dynamic, bool update_fluid) {
       before[t] = solver_stress(material::stress(zone.state[t]));
       const bool moving = strain[t].xx != 0.0 || strain[t].zz != 0.0 || strain[t].xz != 0.0;
       if (moving) {
-        auto result =
-            material::update(zone.model, zone.state[t], material_strain(strain[t]), integration_);
+        const Sym3 increment = material_strain(strain[t]);
+        auto result = material::update(zone.model, zone.state[t], increment, integration_);
+        if (result.info.status == material::Status::failed) {
+          result = retry_update(zone, zone.state[t], increment);
+        }
         if (result.info.status == material::Status::failed) {
           // An exception must not leave a parallel region: note the lowest failing zone (the
           // same for any thread count) and throw after the region.
 #pragma omp critical(continuum_material_failure)
-          if (failure_.zone < 0 || z < failure_.zone) failure_ = {z, t, result.info.substeps};
+          if (failure_.zone < 0 || z < failure_.zone)
+            failure_ = {z, t, result.info.substeps, increment};
           failed = true;
           break;
         }
@@ -534,7 +649,11 @@ void Model::zone_pass(double dt, bool dynamic, bool update_fluid) {
       fluid = {};
       continue;
     }
-    if (average_pressure_) average_overlay_pressure(z);
+    if (zone_state_ == ZoneStateMode::zone) {
+      average_zone_state(z);
+    } else if (average_pressure_) {
+      average_overlay_pressure(z);
+    }
     for (int t = 0; t < 4; ++t) {
       stress[t] = solver_stress(material::stress(zone.state[t]));
       zone.stress_increment[t] = {stress[t].xx - before[t].xx, stress[t].zz - before[t].zz,
@@ -713,7 +832,7 @@ StaticResult Model::solve_static(const StaticOptions& options) {
       zone_pass(1.0, false, false);
       if (failure_.zone < 0) node_pass(1.0, false, options.local_damping);
     }
-    if (failure_.zone >= 0) material_failure(failure_.zone, failure_.triangle, failure_.substeps);
+    if (failure_.zone >= 0) material_failure(failure_);
     ++result.steps;
     if (step % 10 == 9 || step + 1 == options.max_steps) {
       double worst = 0.0, internal = 0.0;
@@ -755,7 +874,7 @@ void Model::dynamic_step() {
       node_pass(dt_, true, dynamic_local_damping_);
     }
   }
-  if (failure_.zone >= 0) material_failure(failure_.zone, failure_.triangle, failure_.substeps);
+  if (failure_.zone >= 0) material_failure(failure_);
   time_ += dt_;
   ++steps_;
 }
@@ -808,11 +927,13 @@ double Model::zone_pore_pressure(int z) const {
   return u;
 }
 
+// The strains are held tension positive (solver convention); users read them compression
+// positive, as the stresses.
 double Model::shear_strain(int z) const {
-  return 2.0 * zones_[z].strain.xz;
+  return -2.0 * zones_[z].strain.xz;
 }
 double Model::volumetric_strain(int z) const {
-  return zones_[z].strain.xx + zones_[z].strain.zz;
+  return -(zones_[z].strain.xx + zones_[z].strain.zz);
 }
 std::uint64_t Model::drift_corrections() const {
   std::uint64_t count = 0;
@@ -885,7 +1006,7 @@ void get_state(std::istream& in, material::MaterialState& state) {
                       std::make_index_sequence<std::variant_size_v<material::MaterialState>>{});
   std::visit([&](auto& s) { in.read(reinterpret_cast<char*>(&s), sizeof(s)); }, state);
 }
-constexpr std::uint64_t kCheckpointMagic = 0x4c51465943503032ULL;  // "LQFYCP02"
+constexpr std::uint64_t kCheckpointMagic = 0x4c51465943503033ULL;  // "LQFYCP03"
 }  // namespace
 
 void Model::save_state(std::ostream& out) const {
@@ -921,6 +1042,8 @@ void Model::save_state(std::ostream& out) const {
     put(out, zone.reference_vertical_stress);
     put(out, zone.drift_corrections);
     put(out, zone.drift_fallbacks);
+    put(out, zone.retries);
+    put(out, zone.retries_failed);
   }
 }
 
@@ -968,6 +1091,8 @@ void Model::load_state(std::istream& in) {
     get(in, zone.reference_vertical_stress);
     get(in, zone.drift_corrections);
     get(in, zone.drift_fallbacks);
+    get(in, zone.retries);
+    get(in, zone.retries_failed);
   }
   if (!in) throw Error(ErrorKind::io, "checkpoint is truncated");
   // Not in the file: they follow from the geometry, by the same function as in assemble().

@@ -36,6 +36,18 @@ namespace liquefy::continuum {
 
 enum class Axis : std::uint8_t { x = 0, z = 1 };
 
+/// What a zone keeps of the material state of its four triangles between steps.
+enum class ZoneStateMode : std::uint8_t {
+  /// The source's sub-zone averaging (Barrero 2019, appendix A.3.4): after the four triangle
+  /// updates of a step the whole state (stress, void ratio, every internal variable) is
+  /// averaged over the zone, area-weighted with each overlay counting ½, drift-corrected when
+  /// the average lies outside the yield surface, and given to every triangle.
+  zone,
+  /// Each triangle keeps its own state; only the mean stress is averaged per overlay when
+  /// pressure averaging is on (set_pressure_averaging, FLAC's mixed discretization).
+  triangles,
+};
+
 struct FluidProperties {
   double water_bulk_modulus = 2.2e9;  ///< K_w [Pa]
   double water_unit_weight = 9810.0;  ///< γ_w [N/m³]: hydraulic conductivity k → mobility k/γ_w
@@ -182,7 +194,8 @@ class Model {
   /// Zone effective stress: mean of the two overlays (compression positive, Pa).
   Sym3 effective_stress(int zone) const;
   double zone_pore_pressure(int zone) const;
-  /// Zone engineering shear strain γ_xz and volumetric strain since the reference state.
+  /// Zone engineering shear strain γ_xz and volumetric strain since the reference state,
+  /// compression positive (as the stresses: τ_xz and γ_xz have the same sign).
   double shear_strain(int zone) const;
   double volumetric_strain(int zone) const;
   double zone_void_ratio(int zone) const;
@@ -195,15 +208,21 @@ class Model {
   /// update the mean stress of the two triangles of an overlay is replaced by their
   /// area-weighted mean; a state the shift pushes outside its yield surface is returned to
   /// it by material::drift_correct. Off: the triangles keep their own states.
+  /// Applies in ZoneStateMode::triangles only.
   void set_pressure_averaging(bool on) { average_pressure_ = on; }
   /// Integration options of every zone's material update ([integration] of the case file).
   void set_integration(const material::IntegrationOptions& options) { integration_ = options; }
   bool pressure_averaging() const { return average_pressure_; }
+  void set_zone_state(ZoneStateMode mode) { zone_state_ = mode; }
+  ZoneStateMode zone_state() const { return zone_state_; }
   /// Averaged states that were outside their yield surface and went through drift_correct.
   std::uint64_t drift_corrections() const;
   /// Averaged states that drift_correct could not return to the surface (the triangle kept
   /// its own integrated state instead), summed over zones.
   std::uint64_t drift_fallbacks() const;
+  /// Material updates that failed and were taken again in 4, 16 or 64 parts (each attempt
+  /// counts), summed over zones since the start of the run.
+  std::uint64_t material_retries() const;
   /// Force the supports exert on a node's fixed or prescribed components (N per m); zero on
   /// free components. Summed over a footing's nodes it is the footing load.
   std::array<double, 2> reaction(int node) const { return reaction_[node]; }
@@ -230,6 +249,8 @@ class Model {
     double reference_vertical_stress = 0.0;  ///< σ'_v0, compression positive
     std::uint64_t drift_corrections = 0;     ///< averaged states returned by drift_correct
     std::uint64_t drift_fallbacks = 0;       ///< averaged states drift_correct could not return
+    std::uint64_t retries = 0;               ///< failed updates taken again in parts (retry_update)
+    std::uint64_t retries_failed = 0;        ///< of which every part count failed too
   };
   struct DofBc {
     bool fixed = false;
@@ -244,11 +265,17 @@ class Model {
   void fluid_pass();
   void node_pass(double dt, bool dynamic, double local_damping);
   void average_overlay_pressure(int zone);
+  void average_zone_state(int zone);
   std::vector<int> zones_of(const std::string& group) const;
   std::vector<int> nodes_of(const std::string& group) const;
   double zone_constrained_modulus(int zone) const;
   double zone_porosity(int zone) const;
-  [[noreturn]] void material_failure(int zone, int triangle, int substeps) const;
+  struct Zone;
+  struct Failure;
+  /// A failed update taken again in 4, 16 and 64 parts (counted in the zone's retries).
+  material::MaterialUpdate retry_update(Zone& zone, const material::MaterialState& start,
+                                        const Sym3& increment) const;
+  [[noreturn]] void material_failure(const Failure& failure) const;
 
   Grid grid_;
   std::vector<QuadGeometry> geometry_;
@@ -282,12 +309,14 @@ class Model {
   bool dirty_ = true;
   bool dynamic_masses_ = false;
   bool average_pressure_ = true;
+  ZoneStateMode zone_state_ = ZoneStateMode::zone;
   bool porosity_update_ = true;
   /// First zone (lowest index) whose material update failed in the current pass.
   struct Failure {
     int zone = -1;
     int triangle = 0;
     int substeps = 0;
+    Sym3 increment = Sym3::Zero();  ///< the triangle's strain increment, compression positive
   };
   Failure failure_;
 

@@ -9,14 +9,30 @@ namespace liquefy::continuum {
 
 namespace {
 
-const std::vector<std::string> kNodeColumns = {"ux_m", "uz_m",  "vx_m_s", "vz_m_s", "ax_g",
-                                               "az_g", "u_kpa", "du_kpa", "ru"};
-const std::vector<std::string> kZoneColumns = {"sxx_kpa", "szz_kpa", "syy_kpa",  "txz_kpa",
-                                               "p_kpa",   "q_kpa",   "gamma_xz", "eps_v",
-                                               "e",       "u_kpa",   "l"};
+// Every stress, strain and pore pressure is compression positive (soil mechanics), so τ_xz and
+// γ_xz have the same sign; stresses in kPa; the zone's τ_xz, σ'_ij in the model's x–z frame
+// (y out of plane).
+const std::vector<std::string> kNodeColumns = {"ux_m", "uz_m",  "vx_m_per_s", "vz_m_per_s", "ax_g",
+                                               "az_g", "u_kpa", "du_kpa",     "r_u"};
+const std::vector<std::string> kZoneColumns = {
+    "sig_xx_kpa", "sig_zz_kpa", "sig_yy_kpa", "tau_xz_kpa", "p_kpa", "q_kpa",
+    "gamma_xz",   "eps_v",      "void_ratio", "u_kpa",      "l",     "p_in_kpa"};
 // A group recorder: the resultant of the reactions at the group's supported or prescribed
 // components (per metre out of plane: a footing's load) and the group's mean displacement.
 const std::vector<std::string> kGroupColumns = {"fx_kn", "fz_kn", "ux_m", "uz_m"};
+
+/// Mean of a state variable over a zone's four triangles; NaN while the zone's current model
+/// has no such variable (e.g. SANISAND's ψ during a Mohr–Coulomb construction stage).
+double zone_state_variable(const Model& model, int z, std::string_view name) {
+  double sum = 0.0;
+  for (int t = 0; t < 4; ++t) {
+    const auto value =
+        material::state_variable(model.zone_model(z), model.triangle_state(z, t), name);
+    if (!value) return std::nan("");
+    sum += 0.25 * *value;
+  }
+  return sum;
+}
 
 }  // namespace
 
@@ -53,69 +69,57 @@ void sample(const Model& model, const Recorder& r, std::vector<double>& row) {
   }
   const int z = r.index;
   const Sym3 s = model.effective_stress(z);
-  double l = 0.0;
-  int count = 0;
-  for (int t = 0; t < 4; ++t) {
-    if (auto value =
-            material::state_variable(model.zone_model(z), model.triangle_state(z, t), "l")) {
-      l += *value;
-      ++count;
-    }
-  }
   for (double x :
        {s(0, 0) / 1e3, s(2, 2) / 1e3, s(1, 1) / 1e3, s(0, 2) / 1e3, tensor::mean(s) / 1e3,
         tensor::von_mises(s) / 1e3, model.shear_strain(z), model.volumetric_strain(z),
-        model.zone_void_ratio(z), model.zone_pore_pressure(z) / 1e3, count > 0 ? l / count : 0.0}) {
+        model.zone_void_ratio(z), model.zone_pore_pressure(z) / 1e3,
+        zone_state_variable(model, z, "l"), zone_state_variable(model, z, "p_in") / 1e3}) {
     row.push_back(x);
   }
-  // Mean over the four triangles; NaN while the zone's current model has no such variable
-  // (e.g. SANISAND's ψ during a Mohr–Coulomb construction stage).
-  for (const std::string& name : r.state) {
-    double sum = 0.0;
-    bool known = true;
-    for (int t = 0; t < 4 && known; ++t) {
-      const auto value =
-          material::state_variable(model.zone_model(z), model.triangle_state(z, t), name);
-      known = value.has_value();
-      if (known) sum += 0.25 * *value;
-    }
-    row.push_back(known ? sum : std::nan(""));
-  }
+  for (const std::string& name : r.state) row.push_back(zone_state_variable(model, z, name));
 }
 
 void write_vtk(const Model& model, const std::filesystem::path& path) {
   io::VtkUnstructuredGrid vtk;
   const Grid& g = model.grid();
   std::vector<Vec3> disp, vel;
-  std::vector<double> u, ru;
+  std::vector<double> u, du, ru;
   for (int n = 0; n < model.node_count(); ++n) {
-    // VTK is 3D: x along the dip, y up (the solver's z), so ParaView's default view fits.
+    // VTK is 3D: x along the dip, y up (the model's z), so ParaView's default view fits; the
+    // third axis is the model's out-of-plane y.
     vtk.points.push_back(Vec3(g.nodes[n].x, g.nodes[n].z, 0.0));
     disp.push_back(Vec3(model.displacement(n)[0], model.displacement(n)[1], 0.0));
     vel.push_back(Vec3(model.velocity(n)[0], model.velocity(n)[1], 0.0));
-    u.push_back(model.pore_pressure(n));
+    u.push_back(model.pore_pressure(n) / 1e3);
+    du.push_back(model.excess_pore_pressure(n) / 1e3);
     ru.push_back(model.pore_pressure_ratio(n));
   }
   std::vector<Sym3> stress;
-  std::vector<double> p, l;
+  std::vector<double> p, q, l, p_in, e;
   for (int z = 0; z < model.zone_count(); ++z) {
     const auto& c = g.zones[z];
     vtk.add_cell(io::VtkCellType::quad, {c[0], c[1], c[2], c[3]});
-    stress.push_back(model.effective_stress(z));
-    p.push_back(tensor::mean(stress.back()));
-    double lz = 0;
-    for (int t = 0; t < 4; ++t)
-      lz += 0.25 * material::state_variable(model.zone_model(z), model.triangle_state(z, t), "l")
-                       .value_or(0.0);
-    l.push_back(lz);
+    const Sym3 s = model.effective_stress(z) / 1e3;
+    // The tensor in the VTK axes (x, z up, y out of plane): XX = σ'_xx, YY = σ'_zz,
+    // ZZ = σ'_yy, XY = τ_xz.
+    stress.push_back(tensor::from_components(s(0, 0), s(2, 2), s(1, 1), s(0, 2), s(1, 2), s(0, 1)));
+    p.push_back(tensor::mean(s));
+    q.push_back(tensor::von_mises(s));
+    l.push_back(zone_state_variable(model, z, "l"));
+    p_in.push_back(zone_state_variable(model, z, "p_in") / 1e3);
+    e.push_back(model.zone_void_ratio(z));
   }
   vtk.add_point_vector("displacement_m", disp);
   vtk.add_point_vector("velocity_m_per_s", vel);
-  vtk.add_point_scalar("pore_pressure_pa", u);
-  vtk.add_point_scalar("ru", ru);
-  vtk.add_cell_tensor("effective_stress_pa_compression_positive", stress);
-  vtk.add_cell_scalar("p_pa", p);
+  vtk.add_point_scalar("pore_pressure_kpa", u);
+  vtk.add_point_scalar("excess_pore_pressure_kpa", du);
+  vtk.add_point_scalar("r_u", ru);
+  vtk.add_cell_tensor("effective_stress_kpa", stress);
+  vtk.add_cell_scalar("p_kpa", p);
+  vtk.add_cell_scalar("q_kpa", q);
   vtk.add_cell_scalar("l", l);
+  vtk.add_cell_scalar("p_in_kpa", p_in);
+  vtk.add_cell_scalar("void_ratio", e);
   vtk.write(path);
 }
 
@@ -139,13 +143,13 @@ double zero_crossing_frequency(const std::vector<double>& time, const std::vecto
   return 0.5 * static_cast<double>(crossings.size() - 1) / (crossings.back() - crossings.front());
 }
 
-void add_statistics(const Series& series, const std::vector<std::string>& columns,
-                    std::size_t first_row, std::map<std::string, double>& quantities) {
-  if (series.rows.empty()) return;
+void add_statistics(const Series& series, const std::vector<std::string>& columns, RowRange rows,
+                    const std::string& prefix, std::map<std::string, double>& quantities) {
+  if (rows.end > series.rows.size() || rows.begin >= rows.end) return;
   for (std::size_t c = 2; c < columns.size(); ++c) {
     double mx = -1e300, mn = 1e300, absmax = -1, at = 0;
     std::vector<double> time, values;
-    for (std::size_t i = first_row; i < series.rows.size(); ++i) {
+    for (std::size_t i = rows.begin; i < rows.end; ++i) {
       const double v = series.rows[i][c];
       if (!std::isfinite(v)) continue;
       mx = std::max(mx, v);
@@ -158,35 +162,47 @@ void add_statistics(const Series& series, const std::vector<std::string>& column
       values.push_back(v);
     }
     if (values.empty()) continue;
-    if (std::isfinite(series.rows.back()[c]))
-      quantities[columns[c] + ".final"] = series.rows.back()[c];
-    quantities[columns[c] + ".max"] = mx;
-    quantities[columns[c] + ".min"] = mn;
-    quantities[columns[c] + ".absmax"] = absmax;
-    quantities[columns[c] + ".time_of_absmax"] = at;
+    const std::string name = prefix + columns[c];
+    if (std::isfinite(series.rows[rows.end - 1][c]))
+      quantities[name + ".final"] = series.rows[rows.end - 1][c];
+    quantities[name + ".max"] = mx;
+    quantities[name + ".min"] = mn;
+    quantities[name + ".absmax"] = absmax;
+    quantities[name + ".time_of_absmax"] = at;
     const double f = zero_crossing_frequency(time, values);
-    if (std::isfinite(f)) quantities[columns[c] + ".zero_crossing_frequency_hz"] = f;
+    if (std::isfinite(f)) quantities[name + ".zero_crossing_frequency_hz"] = f;
   }
 }
 
-void write_spectra(const Series& series, const std::vector<std::string>& columns,
-                   std::size_t first_row, const std::vector<double>& periods,
-                   const std::filesystem::path& path) {
+TimeSeries recorded_series(const Series& series, std::size_t column, RowRange rows) {
+  TimeSeries a;
+  for (std::size_t i = rows.begin; i < rows.end && i < series.rows.size(); ++i) {
+    // A record at the stage start repeats the previous stage's last time.
+    if (!a.time.empty() && !(series.time[i] > a.time.back())) continue;
+    a.time.push_back(series.time[i]);
+    a.value.push_back(series.rows[i][column]);
+  }
+  return a;
+}
+
+bool write_spectra(const Series& series, const std::vector<std::string>& columns, RowRange rows,
+                   const std::vector<std::pair<std::string, TimeSeries>>& inputs,
+                   const std::vector<double>& periods, const std::filesystem::path& path) {
   std::vector<std::string> spectrum_columns = {"period_s"};
   std::vector<std::vector<double>> spectra;
+  for (const auto& [name, acceleration] : inputs) {
+    if (acceleration.time.size() < 3) continue;
+    spectrum_columns.push_back(name + ".sa_g");
+    spectra.push_back(response_spectrum(acceleration, periods, 0.05));
+  }
   for (std::size_t c = 2; c < columns.size(); ++c) {
     if (!columns[c].ends_with(".ax_g")) continue;
-    TimeSeries a;
-    for (std::size_t i = first_row; i < series.rows.size(); ++i) {
-      if (!a.time.empty() && !(series.time[i] > a.time.back())) continue;
-      a.time.push_back(series.time[i]);
-      a.value.push_back(series.rows[i][c]);
-    }
+    const TimeSeries a = recorded_series(series, c, rows);
     if (a.time.size() < 3) continue;
     spectrum_columns.push_back(columns[c].substr(0, columns[c].size() - 5) + ".sa_g");
     spectra.push_back(response_spectrum(a, periods, 0.05));
   }
-  if (spectra.empty()) return;
+  if (spectra.empty()) return false;
   io::CsvWriter out(path, spectrum_columns);
   for (std::size_t i = 0; i < periods.size(); ++i) {
     std::vector<double> r = {periods[i]};
@@ -194,6 +210,7 @@ void write_spectra(const Series& series, const std::vector<std::string>& columns
     out.row(r);
   }
   out.finalize();
+  return true;
 }
 
 }  // namespace liquefy::continuum

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "continuum/case_reader.hpp"
@@ -35,15 +36,25 @@ struct Series {
 /// Zero crossings per second / 2 of a series (NaN with fewer than 3 crossings).
 double zero_crossing_frequency(const std::vector<double>& time, const std::vector<double>& v);
 
-/// `<column>.final|max|min|absmax|time_of_absmax|zero_crossing_frequency_hz` over the rows
-/// from `first_row` on, into `quantities`.
-void add_statistics(const Series& series, const std::vector<std::string>& columns,
-                    std::size_t first_row, std::map<std::string, double>& quantities);
+/// Rows [begin, end) of a Series (one stage's rows).
+struct RowRange {
+  std::size_t begin = 0;
+  std::size_t end = 0;
+};
 
-/// spectra.csv: 5 %-damped S_a of every node recorder's ax_g over the rows from `first_row`
-/// on (nothing written when no column has 3 distinct times).
-void write_spectra(const Series& series, const std::vector<std::string>& columns,
-                   std::size_t first_row, const std::vector<double>& periods,
-                   const std::filesystem::path& path);
+/// `<prefix><column>.final|max|min|absmax|time_of_absmax|zero_crossing_frequency_hz` over the
+/// rows, into `quantities` (NaN samples skipped; a column without a finite sample gets none).
+void add_statistics(const Series& series, const std::vector<std::string>& columns, RowRange rows,
+                    const std::string& prefix, std::map<std::string, double>& quantities);
+
+/// One column over the rows as a time series (repeated times skipped).
+TimeSeries recorded_series(const Series& series, std::size_t column, RowRange rows);
+
+/// spectra.csv: 5 %-damped S_a (g) of the `inputs` (named accelerations in g, columns
+/// `<name>.sa_g` first) and of every node recorder's ax_g over the rows. False (nothing
+/// written) when no series has 3 distinct times.
+bool write_spectra(const Series& series, const std::vector<std::string>& columns, RowRange rows,
+                   const std::vector<std::pair<std::string, TimeSeries>>& inputs,
+                   const std::vector<double>& periods, const std::filesystem::path& path);
 
 }  // namespace liquefy::continuum

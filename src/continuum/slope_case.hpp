@@ -25,6 +25,8 @@ struct SlopeRunResult {
   std::map<std::string, double> quantities;
   bool interrupted = false;
   std::vector<MaterialRecord> materials;  ///< every [[material]], in file order
+  /// run.json's result_type: "continuum", or "continuum_study" for a case with [[variant]]s.
+  std::string result_type = "continuum";
 };
 
 /// Reads the case (calling root.finish()), runs every stage, writes history.csv, motion and

@@ -1,8 +1,10 @@
 #include "continuum/stage_runner.hpp"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -23,6 +25,7 @@ namespace liquefy::continuum {
 
 Model build_model(const CaseConfig& config) {
   Model model(config.grid);
+  model.set_zone_state(config.zone_state);
   if (config.pressure_averaging) model.set_pressure_averaging(*config.pressure_averaging);
   model.set_gravity(config.gravity);
   model.set_integration(config.integration);
@@ -41,10 +44,12 @@ namespace {
 /// One run of a case's stages: the model, the open output files and what has been recorded.
 class StageRun {
  public:
-  StageRun(const CaseConfig& config, const std::filesystem::path& out_dir, bool quiet)
+  StageRun(const CaseConfig& config, const std::filesystem::path& out_dir, bool quiet,
+           const RunHooks& hooks)
       : config_(config),
         out_dir_(out_dir),
         quiet_(quiet),
+        hooks_(hooks),
         model_(build_model(config)),
         columns_(history_columns(config.recorders)),
         fingerprint_(case_fingerprint(model_.grid(), config.stages, columns_)),
@@ -61,12 +66,27 @@ class StageRun {
     return std::max(0.0,
                     fluid.properties.water_density() * config_.gravity * (fluid.water_level - p.z));
   }
+  void say(const std::string& line) const {
+    std::printf("%s%s\n", hooks_.log_prefix.c_str(), line.c_str());
+    std::fflush(stdout);
+  }
+  /// Dynamic time of the stages before `si` (for the progress fraction).
+  double dynamic_time_before(std::size_t si) const {
+    double t = 0.0;
+    for (std::size_t k = 0; k < si; ++k)
+      if (config_.stages[k].dynamic) t += config_.stages[k].duration;
+    return t;
+  }
+  /// The largest displacement relative to the base at the end of stage `si`, and the base's.
+  void publish_displacements(std::size_t si);
   void record(int stage_index);
   void snapshot();
   /// Where a checkpoint written now would continue; `inside` positions carry the loop counters.
   std::string checkpoint_bytes(std::size_t stage, bool inside, long steps_done, double stage_start,
                                double next_record, double next_vtk, double next_checkpoint) const;
   void write_checkpoint(const std::string& name, const std::string& bytes) const;
+  /// The model's running counts at the end of a stage (material retries, drift corrections).
+  void publish_counters(std::size_t si);
   /// A stage's configuration: boundary conditions, loads, properties, fluid, model switches.
   /// `replay` rebuilds it for a restart: model switches only assign the model (the states
   /// come from the checkpoint, and everything this writes into the state is overwritten).
@@ -78,10 +98,16 @@ class StageRun {
   /// False when interrupted.
   bool run_static_stage(std::size_t si, const std::string& before_stage);
   bool run_dynamic_stage(std::size_t si, bool resume);
+  /// Rows of each stage (history.csv's stage column).
+  std::vector<RowRange> stage_rows() const;
+  /// Per dynamic stage `stage.<k>.<column>.max|…`, the statistics stage's unprefixed, its
+  /// spectra.csv and statistics.json.
+  void write_statistics();
 
   const CaseConfig& config_;
   std::filesystem::path out_dir_;
   bool quiet_;
+  const RunHooks& hooks_;
   Model model_;
   std::vector<std::string> columns_;
   std::uint64_t fingerprint_;
@@ -161,8 +187,57 @@ std::string StageRun::checkpoint_bytes(std::size_t stage, bool inside, long step
 void StageRun::write_checkpoint(const std::string& name, const std::string& bytes) const {
   io::write_file_atomically(out_dir_ / name, bytes);
   if (!quiet_)
-    std::printf("checkpoint %s written at t = %.6g s\n", (out_dir_ / name).string().c_str(),
-                model_.time());
+    say(fmt::format("checkpoint {} written at t = {:.6g} s", (out_dir_ / name).string(),
+                    model_.time()));
+}
+
+void StageRun::publish_counters(std::size_t si) {
+  const std::string prefix = fmt::format("stage.{}.", si);
+  const auto retries = static_cast<double>(model_.material_retries());
+  const double earlier = result_.quantities.contains("material_retries")
+                             ? result_.quantities.at("material_retries")
+                             : 0.0;
+  result_.quantities[prefix + "material_retries"] = retries - earlier;
+  result_.quantities["material_retries"] = retries;
+  result_.quantities[prefix + "drift_corrections"] =
+      static_cast<double>(model_.drift_corrections());
+  result_.quantities[prefix + "drift_fallbacks"] = static_cast<double>(model_.drift_fallbacks());
+  if (!quiet_ && retries > earlier) {
+    say(fmt::format("stage {}: {:.0f} material updates failed and were retried in parts", si,
+                    retries - earlier));
+  }
+}
+
+void StageRun::publish_displacements(std::size_t si) {
+  const std::string prefix = fmt::format("stage.{}.", si);
+  std::array<double, 2> base{0.0, 0.0};
+  if (model_.grid().node_groups.contains("base")) {
+    const std::vector<int>& nodes = model_.grid().node_group("base");
+    for (int n : nodes) {
+      base[0] += model_.displacement(n)[0] / static_cast<double>(nodes.size());
+      base[1] += model_.displacement(n)[1] / static_cast<double>(nodes.size());
+    }
+  }
+  double largest = -1.0;
+  int where = 0;
+  for (int n = 0; n < model_.node_count(); ++n) {
+    const auto u = model_.displacement(n);
+    const double size = std::hypot(u[0] - base[0], u[1] - base[1]);
+    if (size > largest) {
+      largest = size;
+      where = n;
+    }
+  }
+  const Point2 p = model_.grid().nodes[where];
+  const auto u = model_.displacement(where);
+  auto& q = result_.quantities;
+  q[prefix + "base_ux_m"] = base[0];
+  q[prefix + "base_uz_m"] = base[1];
+  q[prefix + "max_displacement_m"] = largest;
+  q[prefix + "max_displacement_ux_m"] = u[0] - base[0];
+  q[prefix + "max_displacement_uz_m"] = u[1] - base[1];
+  q[prefix + "max_displacement_at_x_m"] = p.x;
+  q[prefix + "max_displacement_at_z_m"] = p.z;
 }
 
 void StageRun::setup_stage(std::size_t si, double stage_start, bool replay) {
@@ -264,19 +339,19 @@ std::size_t StageRun::restore() {
         std::filesystem::copy_file(from / name, out_dir_ / name,
                                    std::filesystem::copy_options::overwrite_existing);
       } else if (!quiet_) {
-        std::printf(
-            "warning: snapshot %s from before the checkpoint is not next to it; grid.pvd still "
-            "lists it\n",
-            name.c_str());
+        say(fmt::format(
+            "warning: snapshot {} from before the checkpoint is not next to it; grid.pvd still "
+            "lists it",
+            name));
       }
     }
     pvd_.add(time, out_dir_ / name);
     snapshot_files_.emplace_back(time, name);
   }
   if (!quiet_) {
-    std::printf("restart from %s: stage %llu %s at t = %.6g s\n", rc.path.string().c_str(),
-                static_cast<unsigned long long>(restart.stage),
-                restart.inside ? "in progress" : "from its start", model_.time());
+    say(fmt::format("restart from {}: stage {} {} at t = {:.6g} s", rc.path.string(),
+                    static_cast<unsigned long long>(restart.stage),
+                    restart.inside ? "in progress" : "from its start", model_.time()));
   }
   return restart.stage;
 }
@@ -291,11 +366,12 @@ bool StageRun::run_static_stage(std::size_t si, const std::string& before_stage)
     write_checkpoint("checkpoint.ckpt", before_stage);
   }
   if (!quiet_) {
-    std::printf("stage %zu '%s' (static): %s after %ld steps, unbalanced-force ratio %.3g\n", si,
-                sc.name.c_str(), r.converged ? "converged" : "NOT converged", r.steps, r.ratio);
+    say(fmt::format("stage {} '{}' (static): {} after {} steps, unbalanced-force ratio {:.3g}", si,
+                    sc.name, r.converged ? "converged" : "NOT converged", r.steps, r.ratio));
   }
   result_.quantities[prefix + "steps"] = static_cast<double>(r.steps);
   result_.quantities[prefix + "ratio"] = r.ratio;
+  publish_counters(si);
   if (r.converged) result_.quantities[prefix + "converged"] = 1.0;
   if (sc.reference) model_.set_reference_state();
   record(static_cast<int>(si));
@@ -338,21 +414,23 @@ bool StageRun::run_dynamic_stage(std::size_t si, bool resume) {
       }
     }
     if (!quiet_) {
-      std::printf(
-          "stage %zu '%s' (dynamic): dt = %.4g s = safety %.2f x min(mechanical %.4g s "
+      say(fmt::format(
+          "stage {} '{}' (dynamic): dt = {:.4g} s = safety {:.2f} x min(mechanical {:.4g} s "
           "[K_w/n included when "
-          "coupled], skeleton %.4g s x Rayleigh factor %.3f, fluid diffusion %.4g s); %.0f "
-          "steps\n",
-          si, sc.name.c_str(), model_.timestep(), sc.dynamics.safety_factor, info.mechanical,
-          info.skeleton, info.rayleigh_factor, info.fluid,
-          std::ceil(sc.duration / model_.timestep()));
+          "coupled], skeleton {:.4g} s x Rayleigh factor {:.3f}, fluid diffusion {:.4g} s); {:.0f} "
+          "steps",
+          si, sc.name, model_.timestep(), sc.dynamics.safety_factor, info.mechanical, info.skeleton,
+          info.rayleigh_factor, info.fluid, std::ceil(sc.duration / model_.timestep())));
     }
     result_.quantities[prefix + "timestep_s"] = model_.timestep();
     dynamic_rows_begin_ = series_.rows.size();
     record(static_cast<int>(si));
   }
   const long count = static_cast<long>(std::ceil(sc.duration / model_.timestep() - 1e-9));
-  Progress progress(fmt::format("stage {} {}", si, sc.name), sc.duration, "s", {.quiet = quiet_});
+  Progress progress(fmt::format("{}stage {} {}", hooks_.log_prefix, si, sc.name), sc.duration, "s",
+                    {.quiet = quiet_ || !hooks_.progress_bar});
+  const double total = dynamic_time_before(config_.stages.size());
+  const double before = dynamic_time_before(si);
   bool interrupted = false;
   for (long i = first_step; i < count; ++i) {
     if (cancel::requested()) {
@@ -376,10 +454,13 @@ bool StageRun::run_dynamic_stage(std::size_t si, bool resume) {
                                                            next_vtk, next_checkpoint));
     }
     progress.update(model_.time() - start);
+    if (hooks_.on_progress) hooks_.on_progress((before + model_.time() - start) / total);
   }
   progress.finish(interrupted ? "interrupted" : "done");
   snapshot();
   result_.quantities[prefix + "steps"] = static_cast<double>(count);
+  publish_counters(si);
+  publish_displacements(si);
   return !interrupted;
 }
 
@@ -417,6 +498,70 @@ void StageRun::run_stages() {
   }
 }
 
+std::vector<RowRange> StageRun::stage_rows() const {
+  std::vector<RowRange> rows(config_.stages.size());
+  for (std::size_t i = 0; i < series_.rows.size(); ++i) {
+    const auto k = static_cast<std::size_t>(series_.rows[i][1]);
+    if (k >= rows.size()) continue;
+    if (rows[k].begin == rows[k].end) rows[k].begin = i;
+    rows[k].end = i + 1;
+  }
+  return rows;
+}
+
+void StageRun::write_statistics() {
+  const std::vector<RowRange> rows = stage_rows();
+  for (std::size_t k = 0; k < config_.stages.size(); ++k) {
+    if (config_.stages[k].dynamic)
+      add_statistics(series_, columns_, rows[k], fmt::format("stage.{}.", k), result_.quantities);
+  }
+  const std::size_t k = config_.output.statistics_stage;
+  if (k >= rows.size() || rows[k].begin == rows[k].end) return;
+  const StageConfig& sc = config_.stages[k];
+  add_statistics(series_, columns_, rows[k], "", result_.quantities);
+  result_.quantities["statistics_stage"] = static_cast<double>(k);
+  // The input motions applied in the stage, in g, beside the recorded accelerations.
+  std::vector<std::pair<std::string, TimeSeries>> inputs;
+  std::vector<std::string> names;
+  for (const VelocityBc& v : sc.velocities) names.push_back(v.motion);
+  if (sc.compliant_base) names.push_back(sc.compliant_base->motion);
+  for (const std::string& name : names) {
+    if (std::any_of(inputs.begin(), inputs.end(),
+                    [&](const auto& input) { return input.first == "input." + name; }))
+      continue;
+    TimeSeries a = config_.motions.at(name).acceleration;
+    for (double& value : a.value) value /= kGravityUnits;
+    inputs.emplace_back("input." + name, std::move(a));
+  }
+  write_spectra(series_, columns_, rows[k], inputs, config_.output.spectrum_periods,
+                out_dir_ / "spectra.csv");
+  // S_a at the summary's frequency, exactly there (not interpolated in the spectrum grid).
+  const double frequency = config_.summary.frequency_hz;
+  const std::string at = fmt::format(".sa_{:g}hz_g", frequency);
+  for (const auto& [name, acceleration] : inputs) {
+    if (acceleration.time.size() >= 3)
+      result_.quantities[name + at] = response_spectrum(acceleration, {1.0 / frequency}, 0.05)[0];
+  }
+  for (std::size_t c = 2; c < columns_.size(); ++c) {
+    if (!columns_[c].ends_with(".ax_g")) continue;
+    const TimeSeries a = recorded_series(series_, c, rows[k]);
+    if (a.time.size() < 3) continue;
+    result_.quantities[columns_[c].substr(0, columns_[c].size() - 5) + at] =
+        response_spectrum(a, {1.0 / frequency}, 0.05)[0];
+  }
+  const double from = series_.time[rows[k].begin], to = series_.time[rows[k].end - 1];
+  nlohmann::json statistics = {{"stage", k},
+                               {"name", sc.name},
+                               {"start_s", from},
+                               {"end_s", to},
+                               {"rows", rows[k].end - rows[k].begin}};
+  io::write_file_atomically(out_dir_ / "statistics.json", statistics.dump(2) + "\n");
+  if (!quiet_) {
+    say(fmt::format("statistics and spectra.csv over stage {} '{}' (t = {:.6g} to {:.6g} s)", k,
+                    sc.name, from, to));
+  }
+}
+
 StageRunResult StageRun::run() {
   try {
     run_stages();
@@ -425,21 +570,15 @@ StageRunResult StageRun::run() {
     throw;
   }
   history_.finalize();
-  // Whole-run statistics of every column, over the last dynamic stage for time-based ones.
-  add_statistics(series_, columns_, dynamic_rows_begin_, result_.quantities);
-  // 5 %-damped spectra of the node recorders' horizontal accelerations.
-  if (!series_.rows.empty()) {
-    write_spectra(series_, columns_, dynamic_rows_begin_, config_.output.spectrum_periods,
-                  out_dir_ / "spectra.csv");
-  }
+  write_statistics();
   return std::move(result_);
 }
 
 }  // namespace
 
 StageRunResult run_stages(const CaseConfig& config, const std::filesystem::path& out_dir,
-                          bool quiet) {
-  StageRun run(config, out_dir, quiet);
+                          bool quiet, const RunHooks& hooks) {
+  StageRun run(config, out_dir, quiet, hooks);
   return run.run();
 }
 

@@ -5,6 +5,7 @@
 // checkpoint, and the statistics and spectra at the end.
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 
@@ -19,6 +20,14 @@ struct StageRunResult {
   bool interrupted = false;
 };
 
+/// How a run reports while it goes (a study runs several at once).
+struct RunHooks {
+  std::string log_prefix;    ///< put before every printed line, e.g. "[reference] "
+  bool progress_bar = true;  ///< the per-stage progress line with ETA (unless quiet)
+  /// Called after every dynamic step with the fraction of the case's dynamic time done.
+  std::function<void(double)> on_progress;
+};
+
 /// The model of a case before its first stage: grid, solver options, gravity, the assigned
 /// materials with their densities and permeabilities, fluid options.
 Model build_model(const CaseConfig& config);
@@ -27,6 +36,6 @@ Model build_model(const CaseConfig& config);
 /// grid.pvd + .vtu, checkpoints). A material failure stops the run with zone, stage, time and
 /// state after finalizing the outputs.
 StageRunResult run_stages(const CaseConfig& config, const std::filesystem::path& out_dir,
-                          bool quiet);
+                          bool quiet, const RunHooks& hooks = {});
 
 }  // namespace liquefy::continuum

@@ -21,6 +21,9 @@ std::vector<std::pair<double, double>> footing_curve(int zones_per_metre, double
   Grid grid = layered_mesh(spec);
   grid.add_node_group_in_box("footing", {-1e-9, 2.0 - 1e-9}, {1.0 + 1e-9, 2.0 + 1e-9});
   Model model(std::move(grid));
+  // Per-triangle states: a zone-averaged state (one constant stress per zone) leaves the
+  // hourglass modes that the footing's concentrated load excites unresisted.
+  model.set_zone_state(ZoneStateMode::triangles);
   const double c = 100e3;
   model.set_material("all", material::MohrCoulombParams::make(200e6, 100e6, kNearlyZeroFriction, 0.0, c), 0.6);
   model.set_density("all", 2000);

@@ -20,6 +20,7 @@ Model shaken_slope(const material::MaterialModel& sand, bool averaging, double a
   LayeredMeshSpec spec{.x_min = 0, .x_max = 20, .zones_wide = 40, .z_base = 0};
   spec.layers.push_back({"sand", Polyline{{{0.0, 4.875}, {20.0, 3.125}}}, 8});
   Model model(layered_mesh(spec));
+  model.set_zone_state(ZoneStateMode::triangles);
   model.set_pressure_averaging(averaging);
   model.set_density("all", 1658);
   model.fix("base", Axis::z);

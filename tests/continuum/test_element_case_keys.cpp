@@ -102,13 +102,13 @@ TEST(ElementCaseKeys, InitialStressVelocityTableAndGroupReaction) {
   const double m = k + 4 * g / 3, lambda = k - 2 * g / 3;
   // The zone's strain lags the top node by one step (central differences).
   const double strain = settlement - 0.01 * 1e-4;
-  EXPECT_NEAR(q.at("zone.szz_kpa.final"), 100 + m * strain, 1e-3 * m * strain);
-  EXPECT_NEAR(q.at("zone.sxx_kpa.final"), 30 + lambda * strain, 1e-3 * lambda * strain);
-  EXPECT_NEAR(q.at("zone.syy_kpa.final"), 40 + lambda * strain, 1e-3 * lambda * strain);
+  EXPECT_NEAR(q.at("zone.sig_zz_kpa.final"), 100 + m * strain, 1e-3 * m * strain);
+  EXPECT_NEAR(q.at("zone.sig_xx_kpa.final"), 30 + lambda * strain, 1e-3 * lambda * strain);
+  EXPECT_NEAR(q.at("zone.sig_yy_kpa.final"), 40 + lambda * strain, 1e-3 * lambda * strain);
   // The reaction on the pushed top balances σ_zz over its 1 m² (it acts upward on the
   // soil's boundary nodes as the negative of the zone forces there).
-  EXPECT_NEAR(std::abs(q.at("top.fz_kn.final")), q.at("zone.szz_kpa.final"),
-              0.01 * q.at("zone.szz_kpa.final"));
+  EXPECT_NEAR(std::abs(q.at("top.fz_kn.final")), q.at("zone.sig_zz_kpa.final"),
+              0.01 * q.at("zone.sig_zz_kpa.final"));
   EXPECT_NEAR(q.at("top.fx_kn.final"), 0.0, 1e-9);
 }
 

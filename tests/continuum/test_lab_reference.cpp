@@ -120,23 +120,23 @@ void check_reference(const std::string& case_name, const std::string& csv_name,
 TEST(LabReference, PlaneStrain) {
   check_reference("08a-plane-strain-lab.toml", "08a-plane-strain.csv",
                   {{"top.uz_m", "eps_zz", -1.0},
-                   {"zone.sxx_kpa", "sig_xx_kpa"},
-                   {"zone.syy_kpa", "sig_yy_kpa"},
-                   {"zone.szz_kpa", "sig_zz_kpa"},
-                   {"zone.eps_v", "eps_v", -1.0}});
+                   {"zone.sig_xx_kpa", "sig_xx_kpa"},
+                   {"zone.sig_yy_kpa", "sig_yy_kpa"},
+                   {"zone.sig_zz_kpa", "sig_zz_kpa"},
+                   {"zone.eps_v", "eps_v"}});
 }
 
 TEST(LabReference, SimpleShear) {
   check_reference("08b-simple-shear-lab.toml", "08b-simple-shear.csv",
-                  {{"zone.gamma_xz", "gamma_xz", -1.0},
-                   {"zone.txz_kpa", "tau_xz_kpa"},
-                   {"zone.szz_kpa", "sig_zz_kpa"}});
+                  {{"zone.gamma_xz", "gamma_xz"},
+                   {"zone.tau_xz_kpa", "tau_xz_kpa"},
+                   {"zone.sig_zz_kpa", "sig_zz_kpa"}});
 }
 
 TEST(LabReference, CyclicSimpleShearSf) {
   check_reference("08c-cyclic-sf-lab.toml", "08c-cyclic-sf.csv",
-                  {{"zone.gamma_xz", "gamma_xz", -1.0},
-                   {"zone.txz_kpa", "tau_xz_kpa"},
-                   {"zone.szz_kpa", "sig_zz_kpa"},
+                  {{"zone.gamma_xz", "gamma_xz"},
+                   {"zone.tau_xz_kpa", "tau_xz_kpa"},
+                   {"zone.sig_zz_kpa", "sig_zz_kpa"},
                    {"zone.l", "l"}});
 }

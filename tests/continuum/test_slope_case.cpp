@@ -85,8 +85,8 @@ TEST(SlopeCase, RunsAndPublishesQuantities) {
   EXPECT_TRUE(std::filesystem::exists(dir / "spectra.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir / "grid.pvd"));
   // Free-surface doubling of the 0.1 m/s pulse after 5 m at Vs = 100 m/s.
-  EXPECT_NEAR(result.quantities.at("top.vx_m_s.absmax"), 0.2, 0.01);
-  EXPECT_NEAR(result.quantities.at("top.vx_m_s.time_of_absmax"), 0.075, 0.003);
+  EXPECT_NEAR(result.quantities.at("top.vx_m_per_s.absmax"), 0.2, 0.01);
+  EXPECT_NEAR(result.quantities.at("top.vx_m_per_s.time_of_absmax"), 0.075, 0.003);
 }
 
 TEST(SlopeCase, BadInputNamesTheKey) {

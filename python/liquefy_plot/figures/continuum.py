@@ -52,7 +52,7 @@ def zone_p(results_dir):
 
 
 def zone_tau(results_dir):
-    return _series(results_dir, "txz_kpa", r"$\tau_{xz}$ (kPa)", "shear stress (zones)")
+    return _series(results_dir, "tau_xz_kpa", r"$\tau_{xz}$ (kPa)", "shear stress (zones)")
 
 
 def zone_l(results_dir):

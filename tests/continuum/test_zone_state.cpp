@@ -1,0 +1,186 @@
+// Zone state (ZoneStateMode): the source's sub-zone averaging (the whole state averaged over
+// the zone after the update, drift-corrected, given to every triangle) against per-triangle
+// states.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <memory>
+
+#include "continuum/model.hpp"
+#include "material/sanisand_table.hpp"
+
+using namespace liquefy;
+using namespace liquefy::continuum;
+
+namespace {
+
+material::MaterialModel sanisand_sf() {
+  material::SanisandSwitches switches;
+  switches.sf = true;
+  return material::sanisand_from_table("ottawa-f65", {}, switches);
+}
+
+// One distorted zone (a trapezoid, so the triangle areas and weights differ), base fixed, the
+// top nodes pushed sideways at different rates: the four triangles strain differently.
+Model sheared_zone(ZoneStateMode mode, bool non_uniform) {
+  Grid grid;
+  grid.add_node({0.0, 0.0});
+  grid.add_node({1.0, 0.0});
+  grid.add_node({non_uniform ? 1.2 : 1.0, non_uniform ? 1.05 : 1.0});
+  grid.add_node({0.0, non_uniform ? 0.9 : 1.0});
+  grid.add_zone({0, 1, 2, 3});
+  grid.node_groups["bottom"] = {0, 1};
+  grid.node_groups["top_left"] = {3};
+  grid.node_groups["top_right"] = {2};
+  grid.zone_groups["all"] = {0};
+  Model model(std::move(grid));
+  model.set_zone_state(mode);
+  model.set_pressure_averaging(false);
+  model.set_gravity(0.0);
+  model.set_density("all", 20.0);
+  model.set_material("all", sanisand_sf(), 0.65,
+                     tensor::from_components(50e3, 50e3, 100e3, 0.0, 0.0, 0.0));
+  model.fix("bottom", Axis::x);
+  model.fix("bottom", Axis::z);
+  model.fix("top_left", Axis::z);
+  model.fix("top_right", Axis::z);
+  auto rate = std::make_shared<TimeSeries>(TimeSeries{{0.0, 1e9}, {1e-3, 1e-3}});
+  model.prescribe_velocity("top_right", Axis::x, rate, 1.0);
+  model.prescribe_velocity("top_left", Axis::x, rate, non_uniform ? 0.25 : 1.0);
+  model.prepare_dynamic({.timestep = 1e-4});
+  return model;
+}
+
+const material::SanisandState& sanisand(const Model& model, int triangle) {
+  return std::get<material::SanisandState>(model.triangle_state(0, triangle));
+}
+
+}  // namespace
+
+// Step 1 only sets the velocities (a step strains with the previous half-step velocity);
+// step 2 strains the four triangles of the common start state differently. In triangles mode
+// (no averaging) they keep the four updates; in zone mode every triangle holds their
+// area-weighted mean (each overlay ½), drift-corrected onto the yield surface.
+TEST(ZoneState, EveryTriangleGetsTheDriftCorrectedZoneMeanOfTheFourUpdates) {
+  Model zone = sheared_zone(ZoneStateMode::zone, true);
+  Model triangles = sheared_zone(ZoneStateMode::triangles, true);
+  for (int i = 0; i < 2; ++i) {
+    zone.dynamic_step();
+    triangles.dynamic_step();
+  }
+  // The four updates differ (otherwise there is nothing to average).
+  EXPECT_GT((sanisand(triangles, 0).stress - sanisand(triangles, 3).stress).norm(), 1.0);
+  const QuadGeometry g =
+      quad_geometry({Point2{0.0, 0.0}, Point2{1.0, 0.0}, Point2{1.2, 1.05}, Point2{0.0, 0.9}});
+  material::SanisandState mean = sanisand(triangles, 0);
+  mean.stress.setZero();
+  mean.alpha.setZero();
+  mean.fabric.setZero();
+  mean.void_ratio = 0.0;
+  mean.liquefaction_factor = 0.0;
+  for (int overlay = 0; overlay < 2; ++overlay) {
+    const double a1 = g.triangle_area[2 * overlay], a2 = g.triangle_area[2 * overlay + 1];
+    for (int k = 0; k < 2; ++k) {
+      const double w = 0.5 * (k == 0 ? a1 : a2) / (a1 + a2);
+      const material::SanisandState& s = sanisand(triangles, 2 * overlay + k);
+      mean.stress += w * s.stress;
+      mean.alpha += w * s.alpha;
+      mean.fabric += w * s.fabric;
+      mean.void_ratio += w * s.void_ratio;
+      mean.liquefaction_factor += w * s.liquefaction_factor;
+    }
+  }
+  const material::MaterialModel model = sanisand_sf();
+  const double ratio = material::yield_function_ratio(model, mean).value();
+  material::MaterialState expected = mean;
+  if (ratio > 1e-9) expected = material::drift_correct(model, mean, {}).state;
+  const auto& want = std::get<material::SanisandState>(expected);
+  for (int t = 0; t < 4; ++t) {
+    const material::SanisandState& have = sanisand(zone, t);
+    EXPECT_LT((have.stress - want.stress).norm(), 1e-9 * want.stress.norm()) << "triangle " << t;
+    EXPECT_LT((have.alpha - want.alpha).norm(), 1e-9 * want.alpha.norm() + 1e-15);
+    EXPECT_NEAR(have.void_ratio, want.void_ratio, 1e-14);
+  }
+}
+
+// Over many steps the two treatments part on a non-uniformly strained zone, and agree to the
+// bit on a homogeneously strained one (where the four updates are the same).
+TEST(ZoneState, DiffersFromPerTriangleStatesOnlyOnANonUniformZone) {
+  for (const bool non_uniform : {true, false}) {
+    Model zone = sheared_zone(ZoneStateMode::zone, non_uniform);
+    Model triangles = sheared_zone(ZoneStateMode::triangles, non_uniform);
+    for (int i = 0; i < 400; ++i) {  // γ ≈ 4e-2 %: into plastic loading
+      zone.dynamic_step();
+      triangles.dynamic_step();
+    }
+    const Sym3 a = zone.effective_stress(0), b = triangles.effective_stress(0);
+    const double difference = (a - b).norm() / b.norm();
+    for (int t = 1; t < 4; ++t) EXPECT_EQ(zone.triangle_state(0, t), zone.triangle_state(0, 0));
+    if (non_uniform) {
+      EXPECT_GT(difference, 1e-4) << "zone " << a << "\ntriangles " << b;
+      EXPECT_NE(triangles.triangle_state(0, 1), triangles.triangle_state(0, 2));
+    } else {
+      EXPECT_EQ(difference, 0.0);
+    }
+  }
+}
+
+namespace {
+// The LEAP sloping mesh, geostatic, dry, shaken hard without a ramp (as PressureAveraging.*).
+Model shaken_slope() {
+  LayeredMeshSpec spec{.x_min = 0, .x_max = 20, .zones_wide = 40, .z_base = 0};
+  spec.layers.push_back({"sand", Polyline{{{0.0, 4.875}, {20.0, 3.125}}}, 8});
+  Model model(layered_mesh(spec));
+  model.set_zone_state(ZoneStateMode::zone);
+  model.set_density("all", 1658);
+  model.fix("base", Axis::z);
+  model.set_material("all", sanisand_sf(), 0.607, 2e3 * Sym3::Identity());
+  for (int z = 0; z < model.zone_count(); ++z) {
+    const Point2 c = model.grid().zone_centroid(z);
+    const double sv = std::max(1658 * 9.81 * (4.875 - 1.75 * c.x / 20 - c.z), 2e3);
+    model.set_zone_stress(z, tensor::from_components(0.5 * sv, 0.5 * sv, sv, 0, 0, 0), 0.607);
+  }
+  auto motion = std::make_shared<TimeSeries>(integrate(
+      ramped_sine({.amplitude = 0.3 * 9.81, .frequency = 5, .cycles = 4, .ramp_cycles = 0})));
+  for (const char* wall : {"base", "left", "right"})
+    model.prescribe_velocity(wall, Axis::x, motion);
+  model.prepare_dynamic({.rayleigh_xi = 0.01, .rayleigh_frequency = 1.0});
+  return model;
+}
+}  // namespace
+
+TEST(ZoneState, ShakenSlopeZonesShareOneStateOnOrInsideTheSurface) {
+  Model model = shaken_slope();
+  for (int i = 0; i < 150; ++i) model.dynamic_step();
+  EXPECT_EQ(model.drift_fallbacks(), 0u);
+  double worst = -1e300;
+  int on_surface = 0;  // the test must load zones plastically
+  for (int z = 0; z < model.zone_count(); ++z) {
+    for (int t = 1; t < 4; ++t) ASSERT_EQ(model.triangle_state(z, t), model.triangle_state(z, 0));
+    const double ratio =
+        material::yield_function_ratio(model.zone_model(z), model.triangle_state(z, 0)).value();
+    worst = std::max(worst, ratio);
+    if (ratio > -1e-6) ++on_surface;
+  }
+  EXPECT_GT(on_surface, model.zone_count() / 10);
+  EXPECT_LE(worst, 1e-8);
+}
+
+TEST(ZoneState, ResultsDoNotDependOnThreadCount) {
+  const int available = omp_get_max_threads();
+  std::vector<std::vector<double>> runs;
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    Model model = shaken_slope();
+    for (int i = 0; i < 100; ++i) model.dynamic_step();
+    std::vector<double> out;
+    for (int n = 0; n < model.node_count(); ++n) out.push_back(model.velocity(n)[0]);
+    for (int z = 0; z < model.zone_count(); ++z) out.push_back(model.effective_stress(z)(0, 2));
+    runs.push_back(std::move(out));
+  }
+  omp_set_num_threads(available);
+  ASSERT_EQ(runs[0].size(), runs[1].size());
+  for (std::size_t i = 0; i < runs[0].size(); ++i)
+    ASSERT_EQ(runs[0][i], runs[1][i]) << "entry " << i;
+}
