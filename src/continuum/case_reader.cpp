@@ -255,9 +255,30 @@ MotionEntry read_motion(TableReader t) {
     s.dt = t.real("dt", Range::positive(), 0.001);
     acc = ramped_sine(s);
   } else {
+    // A recorded accelerogram, e.g. the achieved base motion of a centrifuge test: model-scale
+    // records become prototype scale with time_scale = N and scale = 1/N (N g of spin).
     const std::string units = t.choice("units", {"g", "m/s2"}, "g");
+    const double scale = t.real("scale", Range::any(), 1.0);
+    const double time_scale = t.real("time_scale", Range::positive(), 1.0);
     acc = read_motion_csv(t.path("file"), t.table_path() + ".file",
-                          units == "g" ? kGravityUnits : 1.0);
+                          scale * (units == "g" ? kGravityUnits : 1.0));
+    for (double& time : acc.time) time *= time_scale;
+    // The filter needs a uniform step: a record with an uneven one is resampled (linear) at
+    // its median step, or at `dt`.
+    std::vector<double> steps;
+    for (std::size_t i = 1; i < acc.time.size(); ++i)
+      steps.push_back(acc.time[i] - acc.time[i - 1]);
+    if (!steps.empty()) {
+      std::vector<double> sorted = steps;
+      std::nth_element(sorted.begin(),
+                       sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2),
+                       sorted.end());
+      const double median = sorted[sorted.size() / 2];
+      const double dt = t.real("dt", Range::positive(), median);
+      const bool uneven = std::any_of(steps.begin(), steps.end(),
+                                      [&](double h) { return std::abs(h - dt) > 1e-6 * dt; });
+      if (uneven) acc = resample(acc, dt);
+    }
   }
   const double cutoff = t.real("low_pass_hz", Range::non_negative(), 25.0);
   if (cutoff > 0) acc = low_pass(acc, cutoff);
@@ -394,6 +415,7 @@ CaseConfig read_case(TableReader& root) {
   if (auto t = root.optional_table("output")) {
     config.output.vtk_interval = t->real("vtk_interval_s", Range::non_negative(), 0.0);
     config.output.spectrum_periods = t->reals("spectrum_periods_s", Range::positive(), {});
+    config.output.timing = t->boolean("timing", false);
     if (t->has("statistics_stage")) {
       statistics_context = t->context("statistics_stage");
       statistics_stage = t->integer("statistics_stage", 0, 100000);

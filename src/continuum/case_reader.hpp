@@ -108,6 +108,9 @@ struct OutputConfig {
   /// The dynamic stage whose rows give the unprefixed statistics and spectra.csv: by default
   /// the first one that applies an input motion (the shaking), else the last dynamic stage.
   std::size_t statistics_stage = 0;
+  /// timing.csv: wall time and material cost at every history row (not reproducible, so off
+  /// by default).
+  bool timing = false;
 };
 
 /// [summary]: what summary.csv / summary.json report per model, from the statistics stage.

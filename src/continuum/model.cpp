@@ -36,6 +36,49 @@ InPlane solver_stress(const Sym3& s) {
   return {-s(0, 0), -s(2, 2), -0.5 * (s(0, 2) + s(2, 0))};
 }
 
+material::MaterialUpdate update_with_retries(const material::MaterialModel& model,
+                                             const material::MaterialState& start,
+                                             const Sym3& increment,
+                                             const material::IntegrationOptions& options,
+                                             RetryCount& count) {
+  material::MaterialUpdate result = material::update(model, start, increment, options);
+  if (result.info.status != material::Status::failed) return result;
+  // The documented retry (docs/continuum.md, "Material update retries"), in order: the
+  // increment under error-controlled sub-stepping (step doubling, which sizes its
+  // sub-increments by the local error and gets through states where the pressure rule's
+  // return cannot converge), the same in 4 parts, then the default rule in 16 and in 64
+  // parts, each part integrated from the end of the previous one. The first that succeeds
+  // is kept; every attempt is counted.
+  struct Attempt {
+    material::SubsteppingRule rule;
+    int parts;
+  };
+  constexpr std::array<Attempt, 4> kLadder{{{material::SubsteppingRule::error_controlled, 1},
+                                            {material::SubsteppingRule::error_controlled, 4},
+                                            {material::SubsteppingRule::pressure_rule, 16},
+                                            {material::SubsteppingRule::pressure_rule, 64}}};
+  for (const Attempt& attempt : kLadder) {
+    ++count.attempts;
+    material::IntegrationOptions retry = options;
+    retry.substepping = attempt.rule;
+    material::MaterialUpdate part{start, {}, Mat6::Zero()};
+    int substeps = 0;
+    bool ok = true;
+    for (int i = 0; i < attempt.parts && ok; ++i) {
+      part = material::update(model, part.state, increment / attempt.parts, retry);
+      substeps += part.info.substeps;
+      ok = part.info.status != material::Status::failed;
+    }
+    if (ok) {
+      part.info.substeps = substeps;
+      return part;
+    }
+    result.info.substeps += substeps;
+  }
+  ++count.failed;
+  return result;
+}
+
 Model::Model(Grid grid) : grid_(std::move(grid)) {
   grid_.validate();
   const auto nz = grid_.zones.size();
@@ -432,33 +475,6 @@ void Model::prepare_dynamic(const DynamicOptions& options) {
   dynamic_masses_ = true;
 }
 
-material::MaterialUpdate Model::retry_update(Zone& zone, const material::MaterialState& start,
-                                             const Sym3& increment) const {
-  // The documented retry (docs/continuum.md, "Material update retries"): the same increment
-  // in 4, then 16, then 64 equal parts, each integrated from the end of the previous one.
-  material::MaterialUpdate result{start, {}, Mat6::Zero()};
-  result.info.status = material::Status::failed;
-  for (const int parts : {4, 16, 64}) {
-    ++zone.retries;
-    material::MaterialUpdate part{start, {}, Mat6::Zero()};
-    int substeps = 0;
-    bool ok = true;
-    for (int i = 0; i < parts && ok; ++i) {
-      part = material::update(zone.model, part.state, increment / parts, integration_);
-      substeps += part.info.substeps;
-      ok = part.info.status != material::Status::failed;
-    }
-    result.info.substeps = substeps;
-    if (ok) {
-      part.info.substeps = substeps;
-      return part;
-    }
-  }
-  ++zone.retries_failed;
-  result.state = start;
-  return result;
-}
-
 [[noreturn]] void Model::material_failure(const Failure& failure) const {
   const int z = failure.zone, t = failure.triangle;
   const Sym3 s = material::stress(zones_[z].state[t]);
@@ -466,7 +482,7 @@ material::MaterialUpdate Model::retry_update(Zone& zone, const material::Materia
   throw Error(
       ErrorKind::numerical,
       fmt::format("material update failed in zone {} (triangle {}, model {}) during {} at t = "
-                  "{:.6g} s, step {}, also in 4, 16 and 64 parts: "
+                  "{:.6g} s, step {}, and in every retry: "
                   "stress xx={:.6g} yy={:.6g} zz={:.6g} xz={:.6g} Pa, e={:.4f}, substeps {}; "
                   "strain increment (compression positive) xx={:.17g} yy={:.17g} zz={:.17g} "
                   "xz={:.17g}; start state: {}",
@@ -475,6 +491,18 @@ material::MaterialUpdate Model::retry_update(Zone& zone, const material::Materia
                   failure.substeps, d(0, 0), d(1, 1), d(2, 2), d(0, 2),
                   material::describe(zones_[z].state[t])),
       {.key = fmt::format("zone.{}", z)});
+}
+
+std::uint64_t Model::material_updates() const {
+  std::uint64_t count = 0;
+  for (const Zone& zone : zones_) count += zone.updates;
+  return count;
+}
+
+std::uint64_t Model::material_substeps() const {
+  std::uint64_t count = 0;
+  for (const Zone& zone : zones_) count += zone.substeps;
+  return count;
 }
 
 std::uint64_t Model::material_retries() const {
@@ -628,10 +656,11 @@ void Model::zone_pass(double dt, bool dynamic, bool update_fluid) {
       const bool moving = strain[t].xx != 0.0 || strain[t].zz != 0.0 || strain[t].xz != 0.0;
       if (moving) {
         const Sym3 increment = material_strain(strain[t]);
-        auto result = material::update(zone.model, zone.state[t], increment, integration_);
-        if (result.info.status == material::Status::failed) {
-          result = retry_update(zone, zone.state[t], increment);
-        }
+        RetryCount retries;
+        auto result =
+            update_with_retries(zone.model, zone.state[t], increment, integration_, retries);
+        zone.retries += retries.attempts;
+        zone.retries_failed += retries.failed;
         if (result.info.status == material::Status::failed) {
           // An exception must not leave a parallel region: note the lowest failing zone (the
           // same for any thread count) and throw after the region.
@@ -641,6 +670,8 @@ void Model::zone_pass(double dt, bool dynamic, bool update_fluid) {
           failed = true;
           break;
         }
+        ++zone.updates;
+        zone.substeps += static_cast<std::uint64_t>(result.info.substeps);
         zone.state[t] = std::move(result.state);
       }
     }

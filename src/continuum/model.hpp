@@ -220,9 +220,13 @@ class Model {
   /// Averaged states that drift_correct could not return to the surface (the triangle kept
   /// its own integrated state instead), summed over zones.
   std::uint64_t drift_fallbacks() const;
-  /// Material updates that failed and were taken again in 4, 16 or 64 parts (each attempt
-  /// counts), summed over zones since the start of the run.
+  /// Attempts of retry_update (failed material updates taken again; each attempt counts),
+  /// summed over zones since the start of the run.
   std::uint64_t material_retries() const;
+  /// Material update calls and their sub-increments since the start of the run (what the
+  /// material integration costs; not in checkpoints).
+  std::uint64_t material_updates() const;
+  std::uint64_t material_substeps() const;
   /// Force the supports exert on a node's fixed or prescribed components (N per m); zero on
   /// free components. Summed over a footing's nodes it is the footing load.
   std::array<double, 2> reaction(int node) const { return reaction_[node]; }
@@ -251,6 +255,8 @@ class Model {
     std::uint64_t drift_fallbacks = 0;       ///< averaged states drift_correct could not return
     std::uint64_t retries = 0;               ///< failed updates taken again in parts (retry_update)
     std::uint64_t retries_failed = 0;        ///< of which every part count failed too
+    std::uint64_t updates = 0;               ///< material update calls (cost accounting)
+    std::uint64_t substeps = 0;              ///< their sub-increments
   };
   struct DofBc {
     bool fixed = false;
@@ -270,11 +276,7 @@ class Model {
   std::vector<int> nodes_of(const std::string& group) const;
   double zone_constrained_modulus(int zone) const;
   double zone_porosity(int zone) const;
-  struct Zone;
   struct Failure;
-  /// A failed update taken again in 4, 16 and 64 parts (counted in the zone's retries).
-  material::MaterialUpdate retry_update(Zone& zone, const material::MaterialState& start,
-                                        const Sym3& increment) const;
   [[noreturn]] void material_failure(const Failure& failure) const;
 
   Grid grid_;
@@ -328,6 +330,21 @@ class Model {
   double ratio_ = 0.0;
   std::string stage_name_ = "stage";
 };
+
+/// Attempts of update_with_retries and how many ended failed anyway.
+struct RetryCount {
+  std::uint64_t attempts = 0;
+  std::uint64_t failed = 0;
+};
+
+/// material::update, and when it fails the documented retry (docs/continuum.md, "Material
+/// update retries"): error-controlled sub-stepping whole, then in 4 parts, then the default
+/// rule in 16 and in 64 parts. Returns the first success, else the failed plain update.
+material::MaterialUpdate update_with_retries(const material::MaterialModel& model,
+                                             const material::MaterialState& start,
+                                             const Sym3& increment,
+                                             const material::IntegrationOptions& options,
+                                             RetryCount& count);
 
 /// Tension-positive in-plane solver quantities ↔ compression-positive material tensors: the
 /// one place where the sign convention changes (material y = out of plane).

@@ -29,18 +29,23 @@ void TimeSeries::validate(const std::string& key) const {
   }
   for (std::size_t i = 1; i < time.size(); ++i) {
     if (!(time[i] > time[i - 1])) {
-      throw input_error(fmt::format("motion time is not strictly increasing at sample {} (t = {} after {})", i,
-                                    time[i], time[i - 1]),
-                        {.key = key, .value = fmt::format("{}", time[i]), .allowed = fmt::format("> {}", time[i - 1])});
+      throw input_error(
+          fmt::format("motion time is not strictly increasing at sample {} (t = {} after {})", i,
+                      time[i], time[i - 1]),
+          {.key = key,
+           .value = fmt::format("{}", time[i]),
+           .allowed = fmt::format("> {}", time[i - 1])});
     }
   }
 }
 
 TimeSeries ramped_sine(const RampedSine& s) {
-  if (!(s.frequency > 0) || !(s.cycles > 0) || !(s.dt > 0) || s.ramp_cycles < 0 || 2 * s.ramp_cycles > s.cycles) {
+  if (!(s.frequency > 0) || !(s.cycles > 0) || !(s.dt > 0) || s.ramp_cycles < 0 ||
+      2 * s.ramp_cycles > s.cycles) {
     throw input_error("ramped sine needs frequency, cycles, dt > 0 and 0 ≤ 2·ramp_cycles ≤ cycles",
-                      {.key = "motion", .value = fmt::format("f={} N={} ramp={} dt={}", s.frequency, s.cycles,
-                                                             s.ramp_cycles, s.dt)});
+                      {.key = "motion",
+                       .value = fmt::format("f={} N={} ramp={} dt={}", s.frequency, s.cycles,
+                                            s.ramp_cycles, s.dt)});
   }
   const double total = s.cycles / s.frequency;
   const double ramp = s.ramp_cycles / s.frequency;
@@ -57,9 +62,12 @@ TimeSeries ramped_sine(const RampedSine& s) {
   return out;
 }
 
-TimeSeries read_motion_csv(const std::filesystem::path& path, const std::string& key, double value_scale) {
+TimeSeries read_motion_csv(const std::filesystem::path& path, const std::string& key,
+                           double value_scale) {
   std::ifstream in(path);
-  if (!in) throw input_error(fmt::format("cannot read motion file {}", path.string()), {.key = key, .value = path.string()});
+  if (!in)
+    throw input_error(fmt::format("cannot read motion file {}", path.string()),
+                      {.key = key, .value = path.string()});
   std::string line;
   std::getline(in, line);
   TimeSeries out;
@@ -71,8 +79,9 @@ TimeSeries read_motion_csv(const std::filesystem::path& path, const std::string&
     std::istringstream fields(line);
     double t = 0, v = 0;
     if (!(fields >> t >> v)) {
-      throw input_error(fmt::format("motion file {} row {} is not 'time, value'", path.string(), row),
-                        {.file = path.string(), .line = row, .key = key, .value = line});
+      throw input_error(
+          fmt::format("motion file {} row {} is not 'time, value'", path.string(), row),
+          {.file = path.string(), .line = row, .key = key, .value = line});
     }
     out.time.push_back(t);
     out.value.push_back(v * value_scale);
@@ -85,10 +94,24 @@ TimeSeries read_motion_csv(const std::filesystem::path& path, const std::string&
   return out;
 }
 
+TimeSeries resample(const TimeSeries& s, double dt) {
+  TimeSeries out;
+  if (s.time.empty()) return out;
+  const double start = s.time.front(), end = s.time.back();
+  const auto count = static_cast<std::size_t>(std::floor((end - start) / dt + 1e-9)) + 1;
+  for (std::size_t i = 0; i < count; ++i) {
+    const double t = start + static_cast<double>(i) * dt;
+    out.time.push_back(t);
+    out.value.push_back(s.at(t));
+  }
+  return out;
+}
+
 TimeSeries integrate(const TimeSeries& s) {
   TimeSeries out{s.time, std::vector<double>(s.value.size(), 0.0)};
   for (std::size_t i = 1; i < s.time.size(); ++i) {
-    out.value[i] = out.value[i - 1] + 0.5 * (s.value[i] + s.value[i - 1]) * (s.time[i] - s.time[i - 1]);
+    out.value[i] =
+        out.value[i - 1] + 0.5 * (s.value[i] + s.value[i - 1]) * (s.time[i] - s.time[i - 1]);
   }
   return out;
 }
@@ -136,7 +159,8 @@ TimeSeries low_pass(const TimeSeries& s, double cutoff_hz) {
   const double dt = (s.time.back() - s.time.front()) / static_cast<double>(s.time.size() - 1);
   if (!(cutoff_hz > 0) || cutoff_hz >= 0.5 / dt) {
     throw input_error("low-pass cutoff must be positive and below the Nyquist frequency",
-                      {.key = "motion.low_pass_hz", .value = fmt::format("{}", cutoff_hz),
+                      {.key = "motion.low_pass_hz",
+                       .value = fmt::format("{}", cutoff_hz),
                        .allowed = fmt::format("(0, {})", 0.5 / dt)});
   }
   // Bilinear transform of the 4th-order Butterworth as two biquads (pole Qs 0.5412, 1.3066).
@@ -144,7 +168,8 @@ TimeSeries low_pass(const TimeSeries& s, double cutoff_hz) {
   std::vector<Biquad> sections;
   for (double q : {0.54119610014619690, 1.3065629648763766}) {
     const double norm = 1.0 / (1.0 + k / q + k * k);
-    sections.push_back({k * k * norm, 2 * k * k * norm, k * k * norm, 2 * (k * k - 1) * norm, (1 - k / q + k * k) * norm});
+    sections.push_back({k * k * norm, 2 * k * k * norm, k * k * norm, 2 * (k * k - 1) * norm,
+                        (1 - k / q + k * k) * norm});
   }
   TimeSeries out = s;
   for (const Biquad& b : sections) b.run(out.value);
@@ -154,7 +179,8 @@ TimeSeries low_pass(const TimeSeries& s, double cutoff_hz) {
   return out;
 }
 
-std::vector<double> response_spectrum(const TimeSeries& a, const std::vector<double>& periods, double xi) {
+std::vector<double> response_spectrum(const TimeSeries& a, const std::vector<double>& periods,
+                                      double xi) {
   std::vector<double> out;
   out.reserve(periods.size());
   for (double period : periods) {
@@ -171,7 +197,9 @@ std::vector<double> response_spectrum(const TimeSeries& a, const std::vector<dou
       const double t1 = (2 * xi * xi - 1) / (w * w * dt), t2 = 2 * xi / (w * w * w * dt);
       const double b11 = e * ((t1 + xi / w) * s / wd + (t2 + 1 / (w * w)) * c) - t2;
       const double b12 = -e * (t1 * s / wd + t2 * c) - 1 / (w * w) + t2;
-      const double b21 = e * ((t1 + xi / w) * (c - r * s) - (t2 + 1 / (w * w)) * (wd * s + xi * w * c)) + 1 / (w * w * dt);
+      const double b21 =
+          e * ((t1 + xi / w) * (c - r * s) - (t2 + 1 / (w * w)) * (wd * s + xi * w * c)) +
+          1 / (w * w * dt);
       const double b22 = -e * (t1 * (c - r * s) - t2 * (wd * s + xi * w * c)) - 1 / (w * w * dt);
       const double xn = a11 * x + a12 * v + b11 * a.value[i - 1] + b12 * a.value[i];
       const double vn = a21 * x + a22 * v + b21 * a.value[i - 1] + b22 * a.value[i];

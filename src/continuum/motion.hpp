@@ -39,8 +39,11 @@ TimeSeries ramped_sine(const RampedSine& spec);
 
 /// Reads a two-column CSV (time, value) with one header line; `value_scale` converts units
 /// (e.g. 9.81 for a record in g). Non-monotonic time → input error naming `key` and the row.
-TimeSeries read_motion_csv(const std::filesystem::path& path, const std::string& key, double value_scale = 1.0);
+TimeSeries read_motion_csv(const std::filesystem::path& path, const std::string& key,
+                           double value_scale = 1.0);
 
+/// The series at t₀, t₀ + dt, … (linear interpolation), up to its last time.
+TimeSeries resample(const TimeSeries& series, double dt);
 /// Cumulative trapezoidal integral, starting at 0.
 TimeSeries integrate(const TimeSeries& series);
 /// Adds c₀ + c₁ t so that the integrated velocity and displacement end at zero.
@@ -49,7 +52,7 @@ TimeSeries baseline_correct(const TimeSeries& acceleration);
 TimeSeries low_pass(const TimeSeries& series, double cutoff_hz);
 
 /// 5 %-damped (or `damping`) pseudo-acceleration spectrum at the given periods [s].
-std::vector<double> response_spectrum(const TimeSeries& acceleration, const std::vector<double>& periods,
-                                      double damping = 0.05);
+std::vector<double> response_spectrum(const TimeSeries& acceleration,
+                                      const std::vector<double>& periods, double damping = 0.05);
 
 }  // namespace liquefy::continuum

@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <memory>
 #include <numbers>
 #include <optional>
@@ -55,6 +57,12 @@ class StageRun {
         fingerprint_(case_fingerprint(model_.grid(), config.stages, columns_)),
         restart_(read_restart()),
         history_(out_dir / "history.csv", columns_),
+        timing_(config.output.timing ? std::make_unique<io::CsvWriter>(
+                                           out_dir / "timing.csv",
+                                           std::vector<std::string>{
+                                               "time_s", "stage", "steps", "wall_s", "thread_cpu_s",
+                                               "material_updates", "material_substeps"})
+                                     : nullptr),
         pvd_(out_dir / "grid.pvd") {}
 
   StageRunResult run();
@@ -113,6 +121,8 @@ class StageRun {
   std::uint64_t fingerprint_;
   std::optional<SlopeCheckpoint> restart_;
   io::CsvWriter history_;
+  std::unique_ptr<io::CsvWriter> timing_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   io::PvdCollection pvd_;
   Series series_;
   std::vector<double> row_;
@@ -148,6 +158,16 @@ void StageRun::record(int stage_index) {
   row_.push_back(stage_index);
   for (const Recorder& r : config_.recorders) sample(model_, r, row_);
   history_.row(row_);
+  if (timing_) {
+    timespec cpu{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu);
+    timing_->row({model_.time(), static_cast<double>(stage_index),
+                  static_cast<double>(model_.steps()),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(),
+                  static_cast<double>(cpu.tv_sec) + 1e-9 * static_cast<double>(cpu.tv_nsec),
+                  static_cast<double>(model_.material_updates()),
+                  static_cast<double>(model_.material_substeps())});
+  }
   series_.time.push_back(model_.time());
   series_.rows.push_back(row_);
 }
@@ -203,7 +223,7 @@ void StageRun::publish_counters(std::size_t si) {
       static_cast<double>(model_.drift_corrections());
   result_.quantities[prefix + "drift_fallbacks"] = static_cast<double>(model_.drift_fallbacks());
   if (!quiet_ && retries > earlier) {
-    say(fmt::format("stage {}: {:.0f} material updates failed and were retried in parts", si,
+    say(fmt::format("stage {}: {:.0f} retries of failed material updates (docs/continuum.md, \"Material update retries\")", si,
                     retries - earlier));
   }
 }
@@ -429,6 +449,9 @@ bool StageRun::run_dynamic_stage(std::size_t si, bool resume) {
   const long count = static_cast<long>(std::ceil(sc.duration / model_.timestep() - 1e-9));
   Progress progress(fmt::format("{}stage {} {}", hooks_.log_prefix, si, sc.name), sc.duration, "s",
                     {.quiet = quiet_ || !hooks_.progress_bar});
+  const auto stage_clock = std::chrono::steady_clock::now();
+  const std::uint64_t updates_before = model_.material_updates();
+  const std::uint64_t substeps_before = model_.material_substeps();
   const double total = dynamic_time_before(config_.stages.size());
   const double before = dynamic_time_before(si);
   bool interrupted = false;
@@ -457,6 +480,18 @@ bool StageRun::run_dynamic_stage(std::size_t si, bool resume) {
     if (hooks_.on_progress) hooks_.on_progress((before + model_.time() - start) / total);
   }
   progress.finish(interrupted ? "interrupted" : "done");
+  if (!quiet_) {
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_clock).count();
+    const double updates = static_cast<double>(model_.material_updates() - updates_before);
+    const double substeps = static_cast<double>(model_.material_substeps() - substeps_before);
+    say(
+        fmt::format("stage {} '{}': {} steps in {:.1f} s wall ({:.0f} us a step), {:.3g} material "
+                    "updates, {:.2f} sub-increments each",
+                    si, sc.name, count - first_step, wall,
+                    1e6 * wall / static_cast<double>(std::max(1L, count - first_step)), updates,
+                    updates > 0 ? substeps / updates : 0.0));
+  }
   snapshot();
   result_.quantities[prefix + "steps"] = static_cast<double>(count);
   publish_counters(si);
@@ -567,9 +602,11 @@ StageRunResult StageRun::run() {
     run_stages();
   } catch (...) {
     history_.finalize();
+    if (timing_) timing_->finalize();
     throw;
   }
   history_.finalize();
+  if (timing_) timing_->finalize();
   write_statistics();
   return std::move(result_);
 }

@@ -82,6 +82,24 @@ void write_summary(const std::vector<Member>& members, const std::filesystem::pa
   const std::size_t k = members.front().config.output.statistics_stage;
   const auto& stages = members.front().config.stages;
   json["statistics_stage"] = {{"index", k}, {"name", k < stages.size() ? stages[k].name : ""}};
+  const CaseConfig& config = members.front().config;
+  std::vector<std::string> zones;
+  for (const Recorder& r : config.recorders)
+    if (r.kind == RecorderKind::zone) zones.push_back(r.name);
+  json["frequency_hz"] = config.summary.frequency_hz;
+  json["sensors"] = {{"displacement", config.summary.displacement},
+                     {"pore_pressure", config.summary.pore_pressure},
+                     {"acceleration", config.summary.acceleration},
+                     {"zones", zones}};
+  // SANISAND-Sf's thresholds, drawn on the zone histories.
+  json["materials"] = nlohmann::json::object();
+  for (const MaterialEntry& m : config.materials) {
+    if (const auto* sand = std::get_if<material::SanisandParams>(&m.model)) {
+      json["materials"][m.name] = {{"sf", sand->sf},
+                                   {"p_th_kpa", sand->p_th / 1e3},
+                                   {"p_inr_kpa", sand->p_inr / 1e3}};
+    }
+  }
   json["variants"] = nlohmann::json::array();
   for (std::size_t i = 0; i < members.size(); ++i) {
     const Member& m = members[i];

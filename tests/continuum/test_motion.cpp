@@ -11,15 +11,17 @@ using namespace liquefy;
 using namespace liquefy::continuum;
 
 TEST(Motion, RampedSineEnvelope) {
-  const TimeSeries a = ramped_sine({.amplitude = 2.0, .frequency = 1.0, .cycles = 16, .ramp_cycles = 4, .dt = 1e-3});
+  const TimeSeries a =
+      ramped_sine({.amplitude = 2.0, .frequency = 1.0, .cycles = 16, .ramp_cycles = 4, .dt = 1e-3});
   EXPECT_NEAR(a.duration(), 16.0, 1e-12);
-  EXPECT_NEAR(a.at(8.25), 2.0, 1e-9);           // plateau peak
+  EXPECT_NEAR(a.at(8.25), 2.0, 1e-9);             // plateau peak
   EXPECT_NEAR(a.at(2.25), 2.0 * 2.25 / 4, 1e-3);  // on the ramp
   EXPECT_NEAR(a.at(15.75), -2.0 * 0.25 / 4, 1e-3);
 }
 
 TEST(Motion, BaselineCorrectionEndsAtRest) {
-  TimeSeries a = ramped_sine({.amplitude = 1.0, .frequency = 1.0, .cycles = 5, .ramp_cycles = 1, .dt = 1e-3});
+  TimeSeries a =
+      ramped_sine({.amplitude = 1.0, .frequency = 1.0, .cycles = 5, .ramp_cycles = 1, .dt = 1e-3});
   for (double& v : a.value) v += 0.01;  // an offset that would make velocity drift
   const TimeSeries c = baseline_correct(a);
   const TimeSeries v = integrate(c);
@@ -35,17 +37,20 @@ TEST(Motion, LowPassKeepsLowAndRemovesHighFrequencies) {
   for (int i = 0; i <= 4000; ++i) {
     const double t = i * dt;
     s.time.push_back(t);
-    s.value.push_back(std::sin(2 * std::numbers::pi * 2 * t) + std::sin(2 * std::numbers::pi * 100 * t));
+    s.value.push_back(std::sin(2 * std::numbers::pi * 2 * t) +
+                      std::sin(2 * std::numbers::pi * 100 * t));
   }
   const TimeSeries f = low_pass(s, 25.0);
   double err = 0;
-  for (int i = 1000; i <= 3000; ++i) err = std::max(err, std::abs(f.value[i] - std::sin(2 * std::numbers::pi * 2 * s.time[i])));
+  for (int i = 1000; i <= 3000; ++i)
+    err = std::max(err, std::abs(f.value[i] - std::sin(2 * std::numbers::pi * 2 * s.time[i])));
   EXPECT_LT(err, 0.01);
   EXPECT_THROW(low_pass(s, 600.0), Error);
 }
 
 TEST(Motion, SpectrumOfAStepMatchesClosedForm) {
-  // Step base acceleration a0: the damped oscillator overshoots to x_max = (a0/ω²)(1 + e^{−πξ/√(1−ξ²)}).
+  // Step base acceleration a0: the damped oscillator overshoots to x_max = (a0/ω²)(1 +
+  // e^{−πξ/√(1−ξ²)}).
   TimeSeries step;
   for (int i = 0; i <= 20000; ++i) {
     step.time.push_back(i * 1e-3);
@@ -89,4 +94,15 @@ TEST(Motion, CsvRejectsNonMonotonicTime) {
   const TimeSeries ok = read_motion_csv(path, "motion.file", 9.81);
   EXPECT_NEAR(ok.at(0.015), 0.15 * 9.81, 1e-12);
   std::filesystem::remove(path);
+}
+
+TEST(Motion, ResampleGivesTheLinearInterpolantOnAUniformGrid) {
+  // Uneven steps of a piecewise-linear record: resampling at 0.01 s keeps its values there.
+  const TimeSeries uneven{{0.0, 0.013, 0.02, 0.037, 0.05}, {0.0, 1.3, 2.0, 3.7, 5.0}};
+  const TimeSeries even = resample(uneven, 0.01);
+  ASSERT_EQ(even.time.size(), 6u);
+  for (std::size_t i = 0; i < even.time.size(); ++i) {
+    EXPECT_NEAR(even.time[i], 0.01 * static_cast<double>(i), 1e-15);
+    EXPECT_NEAR(even.value[i], 100.0 * even.time[i], 1e-12);
+  }
 }

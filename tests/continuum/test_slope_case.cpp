@@ -3,7 +3,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
+#include <fmt/format.h>
+
+#include "continuum/motion.hpp"
 #include "continuum/slope_case.hpp"
 #include "core/cancel.hpp"
 #include "core/error.hpp"
@@ -110,4 +114,38 @@ TEST(SlopeCase, InterruptLeavesFinalizedOutputs) {
   EXPECT_TRUE(result.interrupted);
   EXPECT_TRUE(std::filesystem::exists(dir / "history.csv"));
   EXPECT_FALSE(std::filesystem::exists(dir / "history.csv.partial"));
+}
+
+// A recorded accelerogram given as a CSV file (kind = "csv") drives the model exactly as the
+// same motion synthesized: the CSV of the synthesized ramped sine gives the same history.
+TEST(SlopeCase, CsvMotionEqualsTheSameMotionSynthesized) {
+  const auto dir = fresh_dir("csv_motion");
+  const continuum::TimeSeries sine = continuum::ramped_sine(
+      {.amplitude = 0.2, .frequency = 5.0, .cycles = 2, .ramp_cycles = 0.5, .dt = 0.001});
+  {
+    std::ofstream out(dir / "sine.csv");
+    out << "time_s,acc_g\n";
+    for (std::size_t i = 0; i < sine.time.size(); ++i)
+      out << fmt::format("{:.17g},{:.17g}\n", sine.time[i], sine.value[i]);
+  }
+  const auto history = [&](const std::vector<std::string>& motion) {
+    std::vector<std::string> overrides = {"stage.0.velocity.0.motion=\"shake\""};
+    overrides.insert(overrides.end(), motion.begin(), motion.end());
+    std::string text = kColumn;
+    text += "[[motion]]\nname = \"shake\"\n";
+    io::CaseFile file = io::CaseFile::parse(text, (dir / "column.toml").string(), overrides);
+    io::TableReader root = file.root();
+    const auto out = dir / (motion.size() > 2 ? "csv" : "synthesized");
+    std::filesystem::create_directories(out);
+    continuum::run_slope_case(root, out, true);
+    std::ifstream in(out / "history.csv");
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  const std::string synthesized =
+      history({"motion.1.kind=\"ramped_sine\"", "motion.1.amplitude_g=0.2",
+               "motion.1.frequency_hz=5.0", "motion.1.cycles=2", "motion.1.ramp_cycles=0.5"});
+  const std::string recorded =
+      history({"motion.1.kind=\"csv\"", "motion.1.file=\"sine.csv\"", "motion.1.units=\"g\""});
+  EXPECT_GT(synthesized.size(), 1000u);
+  EXPECT_EQ(recorded, synthesized);
 }

@@ -184,3 +184,47 @@ TEST(ZoneState, ResultsDoNotDependOnThreadCount) {
   for (std::size_t i = 0; i < runs[0].size(); ++i)
     ASSERT_EQ(runs[0][i], runs[1][i]) << "entry " << i;
 }
+
+// A SANISAND-Sf update of the full LEAP run (t = 11.27 s, p = 4.3 kPa, stress ratio beyond
+// the critical one) that the default integration cannot finish, however the increment is
+// split: the continuum's retry gets through it and counts the attempts.
+TEST(MaterialRetry, AFailedLiquefiedUpdateIsRetriedAndCounted) {
+  material::SanisandState s;
+  s.stress = tensor::from_components(8702.2398764638765, 3430.5244593566463, 680.60956820794729, 0,
+                                     0, -1187.7052425755373);
+  s.void_ratio = 0.61332746655760717;
+  s.alpha = tensor::from_components(1.0271555489965412, -0.19562082273427667, -0.8315347262622641,
+                                    0, 0, -0.27413019132546784);
+  s.alpha_in = tensor::from_components(1.0275328977750258, -0.19541594493040784,
+                                       -0.83211695284461851, 0, 0, -0.2687832387809807);
+  s.alpha_in_previous = tensor::from_components(1.0274828692168065, -0.19528046835395599,
+                                                -0.83220240086285069, 0, 0, -0.26921791196017347);
+  s.fabric = tensor::from_components(-3.7382026721464086, 3.8147772087957668, -0.076574536649325703,
+                                     0, 0, 3.7848764534342618);
+  s.p_in = 4214.471600137751;
+  s.eq_plastic_strain = 6.4187653142124304e-06;
+  s.liquefaction_factor = 2.0301536251868244e-06;
+  const Sym3 increment = tensor::from_components(1.5938516080184974e-06, 0, -1.9256045848070182e-06,
+                                                 0, 0, 3.5881534428615084e-06);
+  const material::MaterialModel model = sanisand_sf();
+  const material::MaterialState start = s;
+  const material::IntegrationOptions options;
+  if (material::update(model, start, increment, options).info.status != material::Status::failed) {
+    GTEST_SKIP() << "the material library now integrates this update: the retry is not needed";
+  }
+  RetryCount count;
+  const auto result = update_with_retries(model, start, increment, options, count);
+  ASSERT_NE(result.info.status, material::Status::failed);
+  EXPECT_GE(count.attempts, 1u);
+  EXPECT_EQ(count.failed, 0u);
+  EXPECT_TRUE(tensor::all_finite(material::stress(result.state)));
+  EXPECT_LE(material::yield_function_ratio(model, result.state).value(), 1e-8);
+  // An update that succeeds is the plain update, bit for bit, with nothing counted.
+  const material::MaterialState easy =
+      material::initial_state(model, tensor::from_components(50e3, 50e3, 100e3, 0, 0, 0), 0.65);
+  RetryCount none;
+  const Sym3 small = 1e-6 * tensor::from_components(1, 0, -1, 0, 0, 1);
+  EXPECT_EQ(update_with_retries(model, easy, small, options, none).state,
+            material::update(model, easy, small, options).state);
+  EXPECT_EQ(none.attempts, 0u);
+}
