@@ -43,24 +43,24 @@ material::MaterialUpdate update_with_retries(const material::MaterialModel& mode
                                              RetryCount& count) {
   material::MaterialUpdate result = material::update(model, start, increment, options);
   if (result.info.status != material::Status::failed) return result;
-  // The documented retry (docs/continuum.md, "Material update retries"), in order: the
-  // increment under error-controlled sub-stepping (step doubling, which sizes its
-  // sub-increments by the local error and gets through states where the pressure rule's
-  // return cannot converge), the same in 4 parts, then the default rule in 16 and in 64
-  // parts, each part integrated from the end of the previous one. The first that succeeds
-  // is kept; every attempt is counted.
+  // The documented retry (docs/continuum.md, "Material update retries"), in order: the same
+  // integration with 10 times the cutting-plane iterations (the liquefied states the default
+  // cannot integrate hit the iteration cap: the return converges slowly where its normal
+  // fallback acts), then error-controlled sub-stepping (step doubling, sub-increments sized by
+  // the local error) on the whole increment and in 4 and 16 parts, each part integrated from
+  // the end of the previous one. The first that succeeds is kept; every attempt is counted.
   struct Attempt {
-    material::SubsteppingRule rule;
+    bool error_controlled;  // else the caller's rule
+    int iteration_factor;
     int parts;
   };
-  constexpr std::array<Attempt, 4> kLadder{{{material::SubsteppingRule::error_controlled, 1},
-                                            {material::SubsteppingRule::error_controlled, 4},
-                                            {material::SubsteppingRule::pressure_rule, 16},
-                                            {material::SubsteppingRule::pressure_rule, 64}}};
+  constexpr std::array<Attempt, 4> kLadder{
+      {{false, 10, 1}, {true, 1, 1}, {true, 1, 4}, {true, 1, 16}}};
   for (const Attempt& attempt : kLadder) {
     ++count.attempts;
     material::IntegrationOptions retry = options;
-    retry.substepping = attempt.rule;
+    if (attempt.error_controlled) retry.substepping = material::SubsteppingRule::error_controlled;
+    retry.max_iterations = options.max_iterations * attempt.iteration_factor;
     material::MaterialUpdate part{start, {}, Mat6::Zero()};
     int substeps = 0;
     bool ok = true;

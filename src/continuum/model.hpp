@@ -338,8 +338,9 @@ struct RetryCount {
 };
 
 /// material::update, and when it fails the documented retry (docs/continuum.md, "Material
-/// update retries"): error-controlled sub-stepping whole, then in 4 parts, then the default
-/// rule in 16 and in 64 parts. Returns the first success, else the failed plain update.
+/// update retries"): the same integration with 10 × the cutting-plane iterations, then
+/// error-controlled sub-stepping on the whole increment and in 4 and 16 parts. Returns the
+/// first success, else the failed plain update.
 material::MaterialUpdate update_with_retries(const material::MaterialModel& model,
                                              const material::MaterialState& start,
                                              const Sym3& increment,

@@ -223,8 +223,10 @@ void StageRun::publish_counters(std::size_t si) {
       static_cast<double>(model_.drift_corrections());
   result_.quantities[prefix + "drift_fallbacks"] = static_cast<double>(model_.drift_fallbacks());
   if (!quiet_ && retries > earlier) {
-    say(fmt::format("stage {}: {:.0f} retries of failed material updates (docs/continuum.md, \"Material update retries\")", si,
-                    retries - earlier));
+    say(
+        fmt::format("stage {}: {:.0f} retries of failed material updates (docs/continuum.md, "
+                    "\"Material update retries\")",
+                    si, retries - earlier));
   }
 }
 

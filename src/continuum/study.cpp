@@ -95,9 +95,8 @@ void write_summary(const std::vector<Member>& members, const std::filesystem::pa
   json["materials"] = nlohmann::json::object();
   for (const MaterialEntry& m : config.materials) {
     if (const auto* sand = std::get_if<material::SanisandParams>(&m.model)) {
-      json["materials"][m.name] = {{"sf", sand->sf},
-                                   {"p_th_kpa", sand->p_th / 1e3},
-                                   {"p_inr_kpa", sand->p_inr / 1e3}};
+      json["materials"][m.name] = {
+          {"sf", sand->sf}, {"p_th_kpa", sand->p_th / 1e3}, {"p_inr_kpa", sand->p_inr / 1e3}};
     }
   }
   json["variants"] = nlohmann::json::array();
@@ -156,6 +155,24 @@ std::vector<VariantSpec> read_variants(io::TableReader& root) {
     v.overrides = t.strings("set", {});
     t.finish();
     variants.push_back(std::move(v));
+  }
+  // [study] variants = ["sf"]: run only these (e.g. one model of the study on all threads).
+  if (auto t = root.optional_table("study")) {
+    const std::vector<std::string> only = t->strings("variants", {});
+    for (const std::string& name : only) {
+      if (!seen.contains(name)) {
+        ErrorContext context = t->context("variants");
+        context.value = name;
+        context.allowed = "names of the case's [[variant]]s";
+        throw input_error(fmt::format("no [[variant]] named '{}'", name), context);
+      }
+    }
+    t->finish();
+    if (!only.empty()) {
+      std::erase_if(variants, [&](const VariantSpec& v) {
+        return std::find(only.begin(), only.end(), v.name) == only.end();
+      });
+    }
   }
   return variants;
 }

@@ -25,7 +25,8 @@ struct VariantSpec {
   std::vector<std::string> overrides;
 };
 
-/// The [[variant]] tables of a case (empty without any): names are unique, [a-z0-9_-].
+/// The [[variant]] tables of a case (empty without any): names are unique, [a-z0-9_-];
+/// `[study] variants = [...]` keeps only the named ones.
 std::vector<VariantSpec> read_variants(io::TableReader& root);
 
 /// One summary row: quantity name (unit in the name) and value.

@@ -27,8 +27,8 @@ zones_high = 8
 [[material]]
 name = "soil"
 model = "linear_elastic"
-bulk_mpa = 40.0
-shear_mpa = 20.0
+bulk_modulus_mpa = 40.0
+shear_modulus_mpa = 20.0
 density = 2000
 void_ratio = 0.6
 [[motion]]
@@ -56,7 +56,7 @@ name = "soft"
 [[variant]]
 name = "stiff"
 label = "stiffer soil"
-set = ["material.0.shear_mpa=40.0"]
+set = ["material.0.shear_modulus_mpa=40.0"]
 [summary]
 displacement = ["top"]
 pore_pressure = []
@@ -151,7 +151,7 @@ TEST(Study, AVariantIsTheCaseRunAloneWithItsOverrides) {
   const auto cut = alone.find("[[variant]]");
   alone.erase(cut, alone.find("[summary]") - cut);
   const auto single = fresh_dir("alone_single");
-  const auto result = run(alone, single, {"material.0.shear_mpa=40.0"});
+  const auto result = run(alone, single, {"material.0.shear_modulus_mpa=40.0"});
   EXPECT_EQ(result.result_type, "continuum");
   for (const char* file : {"history.csv", "spectra.csv", "statistics.json"})
     EXPECT_EQ(slurp(single / file), slurp(study / "stiff" / file)) << file;
@@ -174,6 +174,6 @@ TEST(Study, BadVariantsAreInputErrorsNamingTheKey) {
   EXPECT_EQ(key_of({"variant.1.name=\"soft\""}), "variant.1.name");
   EXPECT_EQ(key_of({"variant.0.name=\"Has Space\""}), "variant.0.name");
   // A variant's own override is checked like the case's.
-  EXPECT_EQ(key_of({"variant.1.set=[\"material.0.shear_mpa=-1\"]"}), "material.0.shear_mpa");
+  EXPECT_EQ(key_of({"variant.1.set=[\"material.0.shear_modulus_mpa=-1\"]"}), "material.0.shear_modulus_mpa");
   EXPECT_EQ(key_of({"summary.acceleration=[\"nowhere\"]"}), "summary.acceleration");
 }

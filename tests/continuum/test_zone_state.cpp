@@ -185,40 +185,72 @@ TEST(ZoneState, ResultsDoNotDependOnThreadCount) {
     ASSERT_EQ(runs[0][i], runs[1][i]) << "entry " << i;
 }
 
-// A SANISAND-Sf update of the full LEAP run (t = 11.27 s, p = 4.3 kPa, stress ratio beyond
-// the critical one) that the default integration cannot finish, however the increment is
-// split: the continuum's retry gets through it and counts the attempts.
-TEST(MaterialRetry, AFailedLiquefiedUpdateIsRetriedAndCounted) {
-  material::SanisandState s;
-  s.stress = tensor::from_components(8702.2398764638765, 3430.5244593566463, 680.60956820794729, 0,
-                                     0, -1187.7052425755373);
-  s.void_ratio = 0.61332746655760717;
-  s.alpha = tensor::from_components(1.0271555489965412, -0.19562082273427667, -0.8315347262622641,
-                                    0, 0, -0.27413019132546784);
-  s.alpha_in = tensor::from_components(1.0275328977750258, -0.19541594493040784,
-                                       -0.83211695284461851, 0, 0, -0.2687832387809807);
-  s.alpha_in_previous = tensor::from_components(1.0274828692168065, -0.19528046835395599,
-                                                -0.83220240086285069, 0, 0, -0.26921791196017347);
-  s.fabric = tensor::from_components(-3.7382026721464086, 3.8147772087957668, -0.076574536649325703,
-                                     0, 0, 3.7848764534342618);
-  s.p_in = 4214.471600137751;
-  s.eq_plastic_strain = 6.4187653142124304e-06;
-  s.liquefaction_factor = 2.0301536251868244e-06;
-  const Sym3 increment = tensor::from_components(1.5938516080184974e-06, 0, -1.9256045848070182e-06,
-                                                 0, 0, 3.5881534428615084e-06);
+// Two SANISAND-Sf updates of the full LEAP run (t = 11.27 s at p = 4.3 kPa with a stress
+// ratio beyond the critical one; t = 9.70 s at p = 3.2 kPa with τ_xz ≈ p) that the default
+// integration cannot finish, however the increment is split (its cutting-plane return hits the
+// iteration cap): the continuum's retry gets through them and counts the attempts.
+namespace {
+struct FailingUpdate {
+  std::array<double, 6> stress, alpha, alpha_in, alpha_in_previous, fabric, increment;
+  double void_ratio, p_in, eq_plastic_strain, l;
+};
+Sym3 sym(const std::array<double, 6>& v) {
+  return tensor::from_components(v[0], v[1], v[2], v[3], v[4], v[5]);
+}
+const std::array<FailingUpdate, 2> kFailing{{
+    {{8702.2398764638765, 3430.5244593566463, 680.60956820794729, 0, 0, -1187.7052425755373},
+     {1.0271555489965412, -0.19562082273427667, -0.8315347262622641, 0, 0, -0.27413019132546784},
+     {1.0275328977750258, -0.19541594493040784, -0.83211695284461851, 0, 0, -0.2687832387809807},
+     {1.0274828692168065, -0.19528046835395599, -0.83220240086285069, 0, 0, -0.26921791196017347},
+     {-3.7382026721464086, 3.8147772087957668, -0.076574536649325703, 0, 0, 3.7848764534342618},
+     {1.5938516080184974e-06, 0, -1.9256045848070182e-06, 0, 0, 3.5881534428615084e-06},
+     0.61332746655760717,
+     4214.471600137751,
+     6.4187653142124304e-06,
+     2.0301536251868244e-06},
+    {{3309.8890076309149, 2617.5468512319007, 3678.4442283177523, 0, 0, -3172.1080166900556},
+     {0.032466243436852567, -0.18200942610685367, 0.14954318267000138, 0, 0, -0.98009074025588461},
+     {0.025204163843616911, -0.18146591895831563, 0.1562617551146985, 0, 0, -0.97923973402239828},
+     {0.021288528624814191, -0.18152218499428258, 0.16023365636946874, 0, 0, -0.97900863559272977},
+     {-2.7080951474066617, 3.0650558954856821, -0.35696074807902678, 0, 0, 3.5106798630582521},
+     {-4.0548652695476356e-06, 0, 3.6988200205526219e-06, 0, 0, -2.34511547969155e-06},
+     0.60700542670815927,
+     3181.6230107416441,
+     2.6062520150356601e-06,
+     8.4853941068033419e-08},
+}};
+}  // namespace
+
+TEST(MaterialRetry, FailedLiquefiedUpdatesAreRetriedAndCounted) {
   const material::MaterialModel model = sanisand_sf();
-  const material::MaterialState start = s;
   const material::IntegrationOptions options;
-  if (material::update(model, start, increment, options).info.status != material::Status::failed) {
-    GTEST_SKIP() << "the material library now integrates this update: the retry is not needed";
+  int exercised = 0;
+  for (const FailingUpdate& f : kFailing) {
+    material::SanisandState s;
+    s.stress = sym(f.stress);
+    s.void_ratio = f.void_ratio;
+    s.alpha = sym(f.alpha);
+    s.alpha_in = sym(f.alpha_in);
+    s.alpha_in_previous = sym(f.alpha_in_previous);
+    s.fabric = sym(f.fabric);
+    s.p_in = f.p_in;
+    s.eq_plastic_strain = f.eq_plastic_strain;
+    s.liquefaction_factor = f.l;
+    const material::MaterialState start = s;
+    const Sym3 increment = sym(f.increment);
+    // Once the material library integrates it, the retry has nothing to do here.
+    if (material::update(model, start, increment, options).info.status != material::Status::failed)
+      continue;
+    ++exercised;
+    RetryCount count;
+    const auto result = update_with_retries(model, start, increment, options, count);
+    ASSERT_NE(result.info.status, material::Status::failed);
+    EXPECT_GE(count.attempts, 1u);
+    EXPECT_EQ(count.failed, 0u);
+    EXPECT_TRUE(tensor::all_finite(material::stress(result.state)));
+    EXPECT_LE(material::yield_function_ratio(model, result.state).value(), 1e-8);
   }
-  RetryCount count;
-  const auto result = update_with_retries(model, start, increment, options, count);
-  ASSERT_NE(result.info.status, material::Status::failed);
-  EXPECT_GE(count.attempts, 1u);
-  EXPECT_EQ(count.failed, 0u);
-  EXPECT_TRUE(tensor::all_finite(material::stress(result.state)));
-  EXPECT_LE(material::yield_function_ratio(model, result.state).value(), 1e-8);
+  if (exercised == 0) GTEST_SKIP() << "the material library now integrates both updates";
   // An update that succeeds is the plain update, bit for bit, with nothing counted.
   const material::MaterialState easy =
       material::initial_state(model, tensor::from_components(50e3, 50e3, 100e3, 0, 0, 0), 0.65);
