@@ -12,7 +12,12 @@
 #include <cmath>
 #include <utility>
 
+#include <chrono>
+#include <filesystem>
+
 #include "continuum/model.hpp"
+#include "continuum/study.hpp"
+#include "io/case_file.hpp"
 #include "material/sanisand_table.hpp"
 
 using namespace liquefy;
@@ -96,6 +101,36 @@ void scaling(benchmark::internal::Benchmark* b) {
 
 }  // namespace
 
+// The real LEAP-UCD-2017 case through the real driver (case reader, stages, recorders every
+// 5 ms, VTK every 2 s, statistics, spectra, the study's two variants in parallel): all static
+// stages, then 3 s of shaking at full amplitude from the first quarter cycle (the zones
+// liquefy within it) and 0.5 s of dissipation. What the step benchmarks above do not see
+// (stage set-up, output, liquefied updates) shows here; the counter is wall µs per dynamic
+// step of one variant (both run at once, one thread each on two).
+void LeapCase(benchmark::State& state) {
+  const std::filesystem::path case_file =
+      std::filesystem::path(LIQUEFY_SOURCE_DIR) / "examples/continuum/07-leap-ucd-2017.toml";
+  const std::vector<std::string> overrides = {"motion.0.cycles=3", "motion.0.ramp_cycles=0.25",
+                                              "stage.6.duration_s=3.0", "stage.7.duration_s=0.5"};
+  const auto out = std::filesystem::temp_directory_path() / "liquefy_bench_leap_case";
+  double steps = 0.0;
+  for (auto _ : state) {
+    std::filesystem::remove_all(out);
+    std::filesystem::create_directories(out);
+    io::CaseFile file = io::CaseFile::load(case_file, overrides);
+    io::TableReader root = file.root();
+    if (auto t = root.optional_table("reduced")) t->accept_all();
+    for (io::TableReader t : root.tables("check")) t.accept_all();
+    (void)root.string("command", "continuum");
+    const auto result = run_continuum_case(file, root, out, true);
+    steps = result.quantities.at("sf.stage.6.steps") + result.quantities.at("sf.stage.7.steps");
+  }
+  state.counters["us_per_dynamic_step"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * steps * 1e-6,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  std::filesystem::remove_all(out);
+}
+
 // The names keep their slashes (clang-format would space them out).
 // clang-format off
 BENCHMARK_CAPTURE(Step, elastic/dry, Kind::elastic, false)->Apply(sizes)->UseRealTime()->Unit(benchmark::kMicrosecond);
@@ -108,6 +143,7 @@ BENCHMARK_CAPTURE(Step, sanisand_sf/dry, Kind::sanisand_sf, false)->Apply(sizes)
 BENCHMARK_CAPTURE(Step, sanisand_sf/coupled, Kind::sanisand_sf, true)->Apply(sizes)->UseRealTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(Step, scaling/elastic/coupled, Kind::elastic, true)->Apply(scaling)->UseRealTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(Step, scaling/sanisand_sf/coupled, Kind::sanisand_sf, true)->Apply(scaling)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(LeapCase)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
 // clang-format on
 
 BENCHMARK_MAIN();

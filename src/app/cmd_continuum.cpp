@@ -13,6 +13,8 @@ namespace {
 
 void run_continuum(liquefy::app::RunContext& ctx) {
   liquefy::io::TableReader root = ctx.case_file.root();
+  // Known before the run, so a study that fails part-way is still plotted as one.
+  if (root.has("variant")) ctx.manifest.result_type = "continuum_study";
   const auto result =
       liquefy::continuum::run_continuum_case(ctx.case_file, root, ctx.out_dir, ctx.quiet);
   ctx.quantities = result.quantities;

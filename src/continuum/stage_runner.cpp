@@ -605,6 +605,12 @@ StageRunResult StageRun::run() {
   } catch (...) {
     history_.finalize();
     if (timing_) timing_->finalize();
+    // What was recorded up to the failure keeps its statistics, spectra and statistics.json
+    // (so a failed run can be plotted); a second error here must not hide the first.
+    try {
+      write_statistics();
+    } catch (...) {
+    }
     throw;
   }
   history_.finalize();
