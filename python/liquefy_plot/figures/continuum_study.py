@@ -356,8 +356,12 @@ def displacement_end_of_shaking(results_dir):
         points, quads, point_data, _ = read_vtu(
             _snapshot_at(member, _statistics_stage(member)["end_s"], last=True))
         d = point_data["displacement_m"]
-        ax.quiver(points[:, 0], points[:, 1], d[:, 0], d[:, 1], angles="xy", scale_units="xy",
-                  scale=0.2 / max(1e-9, float(np.abs(d[:, :2]).max())), width=0.002)
+        # The largest vector drawn 6 % of the model's length (its length in the legend).
+        largest = max(1e-12, float(np.hypot(d[:, 0], d[:, 1]).max()))
+        length = 0.06 * float(np.ptp(points[:, 0]))
+        q = ax.quiver(points[:, 0], points[:, 1], d[:, 0], d[:, 1], angles="xy",
+                      scale_units="xy", scale=largest / length, width=0.003)
+        ax.quiverkey(q, 0.8, -0.32, largest, f"{largest:.3g} m", labelpos="W")
     return fig
 
 
