@@ -12,14 +12,47 @@ namespace {
 // Every stress, strain and pore pressure is compression positive (soil mechanics), so τ_xz and
 // γ_xz have the same sign; stresses in kPa; the zone's τ_xz, σ'_ij in the model's x–z frame
 // (y out of plane).
-const std::vector<std::string> kNodeColumns = {"ux_m", "uz_m",  "vx_m_per_s", "vz_m_per_s", "ax_g",
-                                               "az_g", "u_kpa", "du_kpa",     "r_u"};
-const std::vector<std::string> kZoneColumns = {
-    "sig_xx_kpa", "sig_zz_kpa", "sig_yy_kpa", "tau_xz_kpa", "p_kpa", "q_kpa",
-    "gamma_xz",   "eps_v",      "void_ratio", "u_kpa",      "l",     "p_in_kpa"};
+const std::vector<io::ColumnDoc> kNodeColumnDocs = {
+    {"ux_m", "horizontal displacement (x along the dip, down-slope positive), m"},
+    {"uz_m", "vertical displacement (up positive), m"},
+    {"vx_m_per_s", "horizontal velocity, m/s"},
+    {"vz_m_per_s", "vertical velocity, m/s"},
+    {"ax_g", "horizontal acceleration, g"},
+    {"az_g", "vertical acceleration, g"},
+    {"u_kpa", "pore pressure (compression positive), kPa"},
+    {"du_kpa", "excess pore pressure over the stage marked reference = true, kPa"},
+    {"r_u",
+     "excess pore pressure ratio du / sigma'_v0 (sigma'_v0: mean of the node's zones at the "
+     "reference stage)"}};
+const std::vector<io::ColumnDoc> kZoneColumnDocs = {
+    {"sig_xx_kpa", "horizontal effective stress sigma'_xx (compression positive), kPa"},
+    {"sig_zz_kpa", "vertical effective stress sigma'_zz, kPa"},
+    {"sig_yy_kpa", "out-of-plane effective stress sigma'_yy, kPa"},
+    {"tau_xz_kpa", "shear stress tau_xz (same sign as gamma_xz), kPa"},
+    {"p_kpa", "mean effective stress p', kPa"},
+    {"q_kpa", "deviatoric stress q (von Mises), kPa"},
+    {"gamma_xz",
+     "engineering shear strain gamma_xz since the reference stage (compression positive)"},
+    {"eps_v", "volumetric strain since the reference stage (compression positive)"},
+    {"void_ratio", "void ratio"},
+    {"u_kpa", "zone pore pressure (mean of its four nodes), kPa"},
+    {"l", "SANISAND-Sf liquefaction factor l (0 with Sf off, NaN for models without it)"},
+    {"p_in_kpa",
+     "SANISAND p_in, the mean effective stress at the last load reversal, kPa (NaN for other "
+     "models)"}};
 // A group recorder: the resultant of the reactions at the group's supported or prescribed
 // components (per metre out of plane: a footing's load) and the group's mean displacement.
-const std::vector<std::string> kGroupColumns = {"fx_kn", "fz_kn", "ux_m", "uz_m"};
+const std::vector<io::ColumnDoc> kGroupColumnDocs = {
+    {"fx_kn", "horizontal reaction resultant of the group per metre out of plane, kN"},
+    {"fz_kn", "vertical reaction resultant per metre out of plane, kN"},
+    {"ux_m", "mean horizontal displacement of the group, m"},
+    {"uz_m", "mean vertical displacement of the group, m"}};
+
+std::vector<std::string> names_of(const std::vector<io::ColumnDoc>& docs) {
+  std::vector<std::string> names;
+  for (const auto& d : docs) names.push_back(d.name);
+  return names;
+}
 
 /// Mean of a state variable over a zone's four triangles; NaN while the zone's current model
 /// has no such variable (e.g. SANISAND's ψ during a Mohr–Coulomb construction stage).
@@ -36,10 +69,19 @@ double zone_state_variable(const Model& model, int z, std::string_view name) {
 
 }  // namespace
 
+const std::vector<io::ColumnDoc>& recorder_column_docs(RecorderKind kind) {
+  if (kind == RecorderKind::node) return kNodeColumnDocs;
+  if (kind == RecorderKind::zone) return kZoneColumnDocs;
+  return kGroupColumnDocs;
+}
+
 const std::vector<std::string>& recorder_columns(RecorderKind kind) {
-  if (kind == RecorderKind::node) return kNodeColumns;
-  if (kind == RecorderKind::zone) return kZoneColumns;
-  return kGroupColumns;
+  static const std::vector<std::string> node = names_of(kNodeColumnDocs),
+                                        zone = names_of(kZoneColumnDocs),
+                                        group = names_of(kGroupColumnDocs);
+  if (kind == RecorderKind::node) return node;
+  if (kind == RecorderKind::zone) return zone;
+  return group;
 }
 
 void sample(const Model& model, const Recorder& r, std::vector<double>& row) {

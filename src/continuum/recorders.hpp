@@ -11,10 +11,15 @@
 
 #include "continuum/case_reader.hpp"
 #include "continuum/model.hpp"
+#include "io/csv.hpp"
 
 namespace liquefy::continuum {
 
-/// The columns a recorder of this kind writes, without the "<recorder>." prefix.
+/// The columns a recorder of this kind writes, without the "<recorder>." prefix, each with its
+/// meaning (history.csv; `liquefy columns`, docs/results.md).
+const std::vector<io::ColumnDoc>& recorder_column_docs(RecorderKind kind);
+
+/// The names of recorder_column_docs(kind).
 const std::vector<std::string>& recorder_columns(RecorderKind kind);
 
 /// history.csv columns: time_s, stage, then "<recorder>.<column>" for every recorder.

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "continuum/motion.hpp"
+#include "continuum/recorders.hpp"
 #include "continuum/slope_case.hpp"
 #include "core/cancel.hpp"
 #include "core/error.hpp"
@@ -148,4 +149,22 @@ TEST(SlopeCase, CsvMotionEqualsTheSameMotionSynthesized) {
       history({"motion.1.kind=\"csv\"", "motion.1.file=\"sine.csv\"", "motion.1.units=\"g\""});
   EXPECT_GT(synthesized.size(), 1000u);
   EXPECT_EQ(recorded, synthesized);
+}
+
+// The column list users read (`liquefy columns`, docs/results.md) is the list history.csv
+// writes: one name per column, each explained, no legacy names of the old outputs.
+TEST(SlopeCase, RecorderColumnsAreDocumentedOnceEach) {
+  using continuum::RecorderKind;
+  for (RecorderKind kind : {RecorderKind::node, RecorderKind::zone, RecorderKind::group}) {
+    const auto& docs = continuum::recorder_column_docs(kind);
+    const auto& names = continuum::recorder_columns(kind);
+    ASSERT_EQ(docs.size(), names.size());
+    for (std::size_t i = 0; i < docs.size(); ++i) {
+      EXPECT_EQ(docs[i].name, names[i]);
+      EXPECT_FALSE(docs[i].description.empty()) << docs[i].name;
+      EXPECT_NE(docs[i].name, "ru");
+      EXPECT_NE(docs[i].name, "e");
+      for (std::size_t j = 0; j < i; ++j) EXPECT_NE(docs[i].name, docs[j].name);
+    }
+  }
 }
