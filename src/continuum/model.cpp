@@ -44,18 +44,27 @@ material::MaterialUpdate update_with_retries(const material::MaterialModel& mode
   material::MaterialUpdate result = material::update(model, start, increment, options);
   if (result.info.status != material::Status::failed) return result;
   // The documented retry (docs/continuum.md, "Material update retries"), in order: the same
-  // integration with 10 times the cutting-plane iterations (the liquefied states the default
-  // cannot integrate hit the iteration cap: the return converges slowly where its normal
-  // fallback acts), then error-controlled sub-stepping (step doubling, sub-increments sized by
-  // the local error) on the whole increment and in 4 and 16 parts, each part integrated from
-  // the end of the previous one. The first that succeeds is kept; every attempt is counted.
+  // integration with 10 and then 100 times the cutting-plane iterations on the whole increment
+  // (the liquefied states the default cannot integrate hit the iteration cap: the return
+  // converges slowly where its normal fallback acts), then 10 times the iterations in 4 and in
+  // 16 parts, then error-controlled sub-stepping (step doubling, sub-increments sized by the
+  // local error) on the whole increment and in 4 and 16 parts; each part integrated from the
+  // end of the previous one. Which of them gets through a failing state is erratic (the third
+  // failing state of the full LEAP run: 100 × whole and 10 × in 4 parts succeed, 10 × whole and
+  // every error-controlled split fail), hence several. The first that succeeds is kept; every
+  // attempt is counted.
   struct Attempt {
     bool error_controlled;  // else the caller's rule
     int iteration_factor;
     int parts;
   };
-  constexpr std::array<Attempt, 4> kLadder{
-      {{false, 10, 1}, {true, 1, 1}, {true, 1, 4}, {true, 1, 16}}};
+  constexpr std::array<Attempt, 7> kLadder{{{false, 10, 1},
+                                            {false, 100, 1},
+                                            {false, 10, 4},
+                                            {false, 10, 16},
+                                            {true, 1, 1},
+                                            {true, 1, 4},
+                                            {true, 1, 16}}};
   for (const Attempt& attempt : kLadder) {
     ++count.attempts;
     material::IntegrationOptions retry = options;

@@ -185,10 +185,12 @@ TEST(ZoneState, ResultsDoNotDependOnThreadCount) {
     ASSERT_EQ(runs[0][i], runs[1][i]) << "entry " << i;
 }
 
-// Two SANISAND-Sf updates of the full LEAP run (t = 11.27 s at p = 4.3 kPa with a stress
-// ratio beyond the critical one; t = 9.70 s at p = 3.2 kPa with τ_xz ≈ p) that the default
-// integration cannot finish, however the increment is split (its cutting-plane return hits the
-// iteration cap): the continuum's retry gets through them and counts the attempts.
+// Three SANISAND-Sf updates of the full LEAP run (t = 11.27 s at p = 4.3 kPa with a stress
+// ratio beyond the critical one; t = 9.70 s at p = 3.2 kPa with τ_xz ≈ p; t = 10.50 s at
+// p = 0.64 kPa in the down-slope surface zone) that the default integration cannot finish
+// (its cutting-plane return hits the iteration cap; the third also fails with 10 × the
+// iterations and under error control, in 1 to 256 parts): the continuum's retry gets through
+// them and counts the attempts.
 namespace {
 struct FailingUpdate {
   std::array<double, 6> stress, alpha, alpha_in, alpha_in_previous, fabric, increment;
@@ -197,7 +199,7 @@ struct FailingUpdate {
 Sym3 sym(const std::array<double, 6>& v) {
   return tensor::from_components(v[0], v[1], v[2], v[3], v[4], v[5]);
 }
-const std::array<FailingUpdate, 2> kFailing{{
+const std::array<FailingUpdate, 3> kFailing{{
     {{8702.2398764638765, 3430.5244593566463, 680.60956820794729, 0, 0, -1187.7052425755373},
      {1.0271555489965412, -0.19562082273427667, -0.8315347262622641, 0, 0, -0.27413019132546784},
      {1.0275328977750258, -0.19541594493040784, -0.83211695284461851, 0, 0, -0.2687832387809807},
@@ -218,6 +220,16 @@ const std::array<FailingUpdate, 2> kFailing{{
      3181.6230107416441,
      2.6062520150356601e-06,
      8.4853941068033419e-08},
+    {{1258.0284577306199, 579.36293865767379, 67.82191911025447, 0, 0, 25.836142208654898},
+     {0.96955801235014227, -0.086692896570151584, -0.88286511577999049, 0, 0, 0.040797332989094111},
+     {0.97097584319378538, -0.089840823115616766, -0.88113502007816857, 0, 0, 0.032411328622369624},
+     {0.98006528609367494, -0.11422825036078874, -0.86583703573288651, 0, 0, 0.013295573215689182},
+     {2.7674658456962802, 4.3373268176962592, -7.1047926633926366, 0, 0, -0.41869993874470623},
+     {5.0686137012542548e-07, 0, -5.7068025774373405e-07, 0, 0, -6.8044828123977967e-07},
+     0.62768182171568221,
+     619.34076776481993,
+     8.075824048572214e-07,
+     0.0074196169411255841},
 }};
 }  // namespace
 
@@ -250,7 +262,7 @@ TEST(MaterialRetry, FailedLiquefiedUpdatesAreRetriedAndCounted) {
     EXPECT_TRUE(tensor::all_finite(material::stress(result.state)));
     EXPECT_LE(material::yield_function_ratio(model, result.state).value(), 1e-8);
   }
-  if (exercised == 0) GTEST_SKIP() << "the material library now integrates both updates";
+  if (exercised == 0) GTEST_SKIP() << "the material library now integrates all three updates";
   // An update that succeeds is the plain update, bit for bit, with nothing counted.
   const material::MaterialState easy =
       material::initial_state(model, tensor::from_components(50e3, 50e3, 100e3, 0, 0, 0), 0.65);
