@@ -120,7 +120,22 @@ void Protocol::set_servo(Simulation& sim) {
 double Protocol::bulk_stiffness_gain(const Simulation& sim) const {
   const std::size_t n = sim.particles.size();
   if (n == 0 || !(mean_diameter_ > 0.0)) return config_.servo_max_speed / config_.sigma_w;
-  const double z = 2.0 * static_cast<double>(sim.contact_count()) / static_cast<double>(n);
+  // Contacts of floaters (particles with at most two contacts: the binary collisions of a
+  // dense gas, chains that carry nothing) add no stiffness to the network: count
+  // 2c - N<1> - 2 N<2> (the numerator of z_IV) per particle.
+  const auto& Q = sim.pairs();
+  std::vector<std::uint8_t> count(n, 0);
+  std::size_t contacts = 0;
+  for (std::size_t k = 0; k < Q.size(); ++k) {
+    if (!(Q.state[k] & Simulation::touching_bit)) continue;
+    ++contacts;
+    if (count[Q.i[k]] < 3) ++count[Q.i[k]];
+    if (count[Q.j[k]] < 3) ++count[Q.j[k]];
+  }
+  double floater_ends = 0.0;
+  for (const std::uint8_t c : count) floater_ends += c < 3 ? c : 0;
+  const double z =
+      std::max(0.0, 2.0 * static_cast<double>(contacts) - floater_ends) / static_cast<double>(n);
   const double phi = solid_volume_ / sim.box_volume();
   const double bulk_modulus =
       z * sim.contact_params().k_n * phi / (6.0 * M_PI * 0.5 * mean_diameter_);

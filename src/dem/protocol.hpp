@@ -23,7 +23,8 @@ const char* to_string(Phase phase);
 enum class ServoLaw : std::uint8_t {
   /// speed = G (sigma - sigma_w) with G = 1 / (2 n sqrt(K rho_b)): the box closes its
   /// stress error in n elastic-wave crossings of the current packing, whose bulk modulus
-  /// K = z k_n Phi / (6 pi R_mean) (affine estimate for linear contacts, z = 2c/N) and bulk
+  /// K = z k_n Phi / (6 pi R_mean) (affine estimate for linear contacts; z = (2c - N<1> -
+  /// 2 N<2>)/N: floaters' contacts, e.g. a gas's binary collisions, add no stiffness) and bulk
   /// density rho_b = Phi rho are updated as it forms. A dilute or barely touching packing
   /// has K ~ 0, so the walls run at servo_max_speed until the network carries load; near
   /// the target the loop stays slower than the waves in the sample (no servo oscillation).
