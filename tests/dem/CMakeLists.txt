@@ -3,3 +3,6 @@ liquefy_test(NAME dem SOURCES test_contact_law.cpp test_protocol.cpp test_vtk_ou
 # The Ctrl-C test interrupts the real executable in a child process.
 add_dependencies(test_dem liquefy)
 target_compile_definitions(test_dem PRIVATE LIQUEFY_EXECUTABLE="$<TARGET_FILE:liquefy>")
+add_test(NAME dem.prepare_samples_resume
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_prepare_samples_resume.sh
+          ${PROJECT_SOURCE_DIR}/bench/dem/prepare_samples.sh)
