@@ -118,47 +118,115 @@ Prepared prepare(const RunConfig& config) {
   return out;
 }
 
+const std::vector<io::ColumnDoc>& series_column_docs() {
+  static const std::vector<io::ColumnDoc> columns = [] {
+    std::vector<io::ColumnDoc> c = {
+        {"time_s", "simulated time since the start of the run"},
+        {"phase", "0 compression, 1 equilibration, 2 cyclic shearing, 3 done"},
+        {"cycles",
+         "continuous cycle count: half-cycles done plus the current one's fraction of "
+         "its deviator path, halved (never decreases)"},
+        {"half_cycles", "completed half-cycles (reversals at +-q_amp)"},
+        {"sig_xx_kpa", "contact stress (1/V) sum f (x) l over particle and wall contacts, xx"},
+        {"sig_yy_kpa", "contact stress, yy"},
+        {"sig_zz_kpa", "contact stress, zz (z is the axial direction)"},
+        {"tau_xy_kpa", "contact stress, xy"},
+        {"tau_yz_kpa", "contact stress, yz"},
+        {"tau_xz_kpa", "contact stress, xz"},
+        {"p_kpa", "mean contact stress (sig_xx + sig_yy + sig_zz)/3"},
+        {"q_kpa", "contact deviator sig_zz - sig_xx (the source's q)"},
+        {"wall_sig_xx_kpa", "wall stress on the x axis: mean of its two walls"},
+        {"wall_sig_yy_kpa", "wall stress on the y axis: mean of its two walls"},
+        {"wall_sig_zz_kpa", "wall stress on the z axis: mean of its two walls"},
+        {"p_wall_kpa", "mean wall stress"},
+        {"q_wall_kpa", "wall deviator sig_wz - (sig_wx + sig_wy)/2"},
+        {"eps_xx", "strain -dl_x/L_x from the shearing start (0 before shearing)"},
+        {"eps_yy", "strain -dl_y/L_y from the shearing start"},
+        {"eps_zz", "strain -dl_z/L_z from the shearing start"},
+        {"eps_q", "deviatoric strain (2/3)(eps_zz - (eps_xx + eps_yy)/2)"},
+        {"r_u",
+         "pore pressure ratio (q/3 + p0 - p)/p0 of the constant-volume test (blank before "
+         "shearing)"}};
+    const char* roman[4] = {"I", "II", "III", "IV"};
+    for (int k = 0; k < 4; ++k)
+      c.push_back(
+          {fmt::format("z_{}", k + 1),
+           fmt::format("coordination number z_{}, particle-particle contacts only", roman[k])});
+    for (int k = 0; k < 4; ++k)
+      c.push_back(
+          {fmt::format("floaters_{}", k + 1),
+           fmt::format("floater ratio f_r^{} (N - N_eff)/N, particle-particle contacts only",
+                       roman[k])});
+    for (int k = 0; k < 4; ++k)
+      c.push_back({fmt::format("z_{}_walls", k + 1),
+                   fmt::format("z_{} with each wall contact counted for its particle", roman[k])});
+    for (int k = 0; k < 4; ++k)
+      c.push_back({fmt::format("floaters_{}_walls", k + 1),
+                   fmt::format("f_r^{} with wall contacts counted", roman[k])});
+    c.push_back({"wall_contacts", "particle-wall contacts"});
+    c.push_back({"particles_on_walls", "particles touching at least one wall"});
+    for (int k = 0; k <= max_histogram_contacts; ++k)
+      c.push_back({fmt::format("n_{}", k),
+                   k < max_histogram_contacts
+                       ? fmt::format("particles with {} particle contacts", k)
+                       : fmt::format("particles with {} or more particle contacts", k)});
+    const std::vector<io::ColumnDoc> rest = {
+        {"fabric_xx", "fabric tensor (1/N_c) sum n (x) n, xx"},
+        {"fabric_yy", "fabric tensor, yy"},
+        {"fabric_zz", "fabric tensor, zz"},
+        {"a_c", "contact-normal anisotropy (5/2)(F_zz - (F_xx + F_yy)/2)/tr F, z axial"},
+        {"a_n", "normal-force anisotropy"},
+        {"a_t", "tangential-force anisotropy"},
+        {"anisotropy_q_over_3p", "(2/5)(a_c + a_n + a_t), the prediction of q_over_3p"},
+        {"q_over_p", "stress ratio q/p"},
+        {"q_over_3p", "q/(3p), the quantity the anisotropy relation predicts"},
+        {"tangent_g_mpa", "tangent shear modulus dq/(3 d eps_q) between rows (shearing only)"},
+        {"contacts", "particle-particle contacts"},
+        {"sliding_fraction", "sliding contacts / contacts"},
+        {"kinetic_energy_j", "translational plus rotational kinetic energy"},
+        {"mean_speed_m_per_s", "mean particle speed"},
+        {"mean_angular_speed_rad_per_s", "mean particle angular speed"},
+        {"v_z_m_per_s",
+         "shearing: the axial loading rate; preparation: the closing speed of the "
+         "z walls"},
+        {"inertial_number", "(v_z/l_z) d_mean sqrt(rho/p) with the current contact p"},
+        {"inertial_number_sigma_w", "the same with sigma_w for p"},
+        {"solid_fraction", "solid volume / box volume"},
+        {"void_ratio", "void volume / solid volume"},
+        {"volume_m3", "box volume"},
+        {"l_x_m", "box length along x"},
+        {"l_y_m", "box length along y"},
+        {"l_z_m", "box length along z"},
+        {"volume_error", "V/V0 - 1 during shearing (constant-volume check)"}};
+    c.insert(c.end(), rest.begin(), rest.end());
+    return c;
+  }();
+  return columns;
+}
+
+const std::vector<io::ColumnDoc>& half_cycle_column_docs() {
+  static const std::vector<io::ColumnDoc> columns = {
+      {"half_cycle", "index of the half-cycle (0 is the first)"},
+      {"start_time_s", "simulated time at its start"},
+      {"end_time_s", "simulated time at its reversal"},
+      {"delta_eps_q", "change of eps_q over the half-cycle"},
+      {"semifluid_time_s", "time spent in the semifluidized state (p < p_th)"},
+      {"semifluid_eps_q", "|d eps_q| accumulated in the semifluidized state"},
+      {"semifluid_fraction", "semifluid_time_s / half-cycle duration"}};
+  return columns;
+}
+
 namespace {
 
 std::vector<std::string> series_columns() {
-  std::vector<std::string> c = {
-      "time_s",     "phase",      "cycles",          "half_cycles",     "sig_xx_kpa",
-      "sig_yy_kpa", "sig_zz_kpa", "tau_xy_kpa",      "tau_yz_kpa",      "tau_xz_kpa",
-      "p_kpa",      "q_kpa",      "wall_sig_xx_kpa", "wall_sig_yy_kpa", "wall_sig_zz_kpa",
-      "p_wall_kpa", "q_wall_kpa", "eps_xx",          "eps_yy",          "eps_zz",
-      "eps_q",      "r_u"};
-  for (const char* name :
-       {"z_1", "z_2", "z_3", "z_4", "floaters_1", "floaters_2", "floaters_3", "floaters_4",
-        "z_1_walls", "z_2_walls", "z_3_walls", "z_4_walls", "floaters_1_walls", "floaters_2_walls",
-        "floaters_3_walls", "floaters_4_walls", "wall_contacts", "particles_on_walls"})
-    c.emplace_back(name);
-  for (int k = 0; k <= max_histogram_contacts; ++k) c.push_back(fmt::format("n_{}", k));
-  for (const char* name : {"fabric_xx",
-                           "fabric_yy",
-                           "fabric_zz",
-                           "a_c",
-                           "a_n",
-                           "a_t",
-                           "anisotropy_q_over_3p",
-                           "q_over_p",
-                           "q_over_3p",
-                           "tangent_g_mpa",
-                           "contacts",
-                           "sliding_fraction",
-                           "kinetic_energy_j",
-                           "mean_speed_m_per_s",
-                           "mean_angular_speed_rad_per_s",
-                           "v_z_m_per_s",
-                           "inertial_number",
-                           "inertial_number_sigma_w",
-                           "solid_fraction",
-                           "void_ratio",
-                           "volume_m3",
-                           "l_x_m",
-                           "l_y_m",
-                           "l_z_m",
-                           "volume_error"})
-    c.emplace_back(name);
+  std::vector<std::string> c;
+  for (const io::ColumnDoc& d : series_column_docs()) c.push_back(d.name);
+  return c;
+}
+
+std::vector<std::string> half_cycle_columns() {
+  std::vector<std::string> c;
+  for (const io::ColumnDoc& d : half_cycle_column_docs()) c.push_back(d.name);
   return c;
 }
 
@@ -171,9 +239,7 @@ class Recorder {
  public:
   Recorder(const std::filesystem::path& dir, CheckpointExtras& extras)
       : series_(dir / "dem.csv", series_columns()),
-        halves_(dir / "half_cycles.csv",
-                {"half_cycle", "start_time_s", "end_time_s", "delta_eps_q", "semifluid_time_s",
-                 "semifluid_eps_q", "semifluid_fraction"}),
+        halves_(dir / "half_cycles.csv", half_cycle_columns()),
         extras_(extras) {}
 
   void record(const Simulation& sim, const Protocol& protocol) {

@@ -15,6 +15,7 @@
 #include "dem/contact_law.hpp"
 #include "dem/protocol.hpp"
 #include "dem/sample.hpp"
+#include "io/csv.hpp"
 
 namespace liquefy::dem {
 
@@ -47,6 +48,11 @@ struct RunConfig {
   ProtocolConfig protocol;
   OutputConfig output;
 };
+
+/// The columns of dem.csv and half_cycles.csv in order, each with its meaning
+/// (`liquefy columns`, docs/results.md).
+const std::vector<io::ColumnDoc>& series_column_docs();
+const std::vector<io::ColumnDoc>& half_cycle_column_docs();
 
 /// Shortest contact duration in a sample (the two lightest particles) for the given law.
 double shortest_contact_duration(const ContactParams& contact, const Particles& particles);

@@ -1,5 +1,5 @@
 liquefy_test(NAME dem SOURCES test_contact_law.cpp test_protocol.cpp test_vtk_output.cpp test_measures.cpp
-  test_signal.cpp test_pair_kernel.cpp test_long_rate_control.cpp DEPS liquefy::dem)
+  test_signal.cpp test_pair_kernel.cpp test_long_rate_control.cpp test_columns.cpp DEPS liquefy::dem)
 # The Ctrl-C test interrupts the real executable in a child process.
 add_dependencies(test_dem liquefy)
 target_compile_definitions(test_dem PRIVATE LIQUEFY_EXECUTABLE="$<TARGET_FILE:liquefy>")
