@@ -49,6 +49,17 @@ std::string headline(const lab::LabCase& lab_case, const lab::TestResult& result
   return text;
 }
 
+/// The note a run summary carries when SANISAND-Sf's l first grew with p_in still at about the
+/// initial p0 (no reversal had lowered it): p_cyc = (p_in/p_inr)^a is then at its largest and l
+/// saturates within a few steps. The source's rule, so it is reported, not changed.
+std::string semifluidized_note(const std::string& who, int stage, double p_in_kpa, double p_cyc) {
+  return fmt::format(
+      "{}stage {}: l first grew with p_in = {:.4g} kPa, still about the initial "
+      "p0 (no load reversal had lowered it): p_cyc = (p_in/p_inr)^a = {:.3g}, so l "
+      "grows that much faster than after later reversals (the source's rule)",
+      who, stage, p_in_kpa, p_cyc);
+}
+
 void run_single(app::RunContext& ctx, const lab::LabCase& lab_case) {
   ProgressOptions options;
   options.quiet = ctx.quiet;
@@ -68,6 +79,18 @@ void run_single(app::RunContext& ctx, const lab::LabCase& lab_case) {
   summary["metrics"] = "metrics.json";
   summary["warnings"] = lab_case.warnings;
   summary["material"] = material::material_json(lab_case.material);
+  std::vector<std::string> notes;
+  for (std::size_t k = 0; k < output.result.stages.size(); ++k) {
+    const auto& entry = output.result.stages[k].first_semifluidized;
+    if (entry && entry->p_in_near_p0) {
+      notes.push_back(
+          semifluidized_note("", static_cast<int>(k), entry->p_in * 1e-3, entry->p_cyc));
+    }
+  }
+  for (const auto& note : notes) {
+    if (!ctx.quiet) fmt::print(stderr, "note: {}\n", note);
+  }
+  summary["notes"] = notes;
   ctx.manifest.result_type = lab_case.iso_error ? "lab_iso_error" : "lab";
   ctx.manifest.extra_json = summary.dump();
 }
@@ -106,6 +129,35 @@ void add_sweep_aggregates(const std::vector<lab::SweepMember>& members,
   }
 }
 
+/// sweep.trend.<q>: +1 when <q> strictly increases along the last swept key in every
+/// combination of the other keys (every run of consecutive members over that key), −1 when it
+/// strictly decreases in every one, 0 otherwise; absent when a member lacks <q>. The trend
+/// checks of the sensitivity examples ("γ_sf rises with x") read it.
+void add_sweep_trends(const std::vector<lab::SweepMember>& members,
+                      const std::vector<lab::SweepAxis>& axes,
+                      std::map<std::string, double>& quantities) {
+  if (members.size() < 2 || axes.empty()) return;
+  const std::size_t run = axes.back().values.size();
+  if (run < 2 || members.size() % run != 0) return;
+  for (const auto& [name, first] : members.front().quantities) {
+    bool rising = true, falling = true, everywhere = true;
+    for (std::size_t start = 0; start < members.size() && everywhere; start += run) {
+      for (std::size_t i = start + 1; i < start + run; ++i) {
+        const auto a = members[i - 1].quantities.find(name);
+        const auto b = members[i].quantities.find(name);
+        if (a == members[i - 1].quantities.end() || b == members[i].quantities.end()) {
+          everywhere = false;
+          break;
+        }
+        rising = rising && b->second > a->second;
+        falling = falling && b->second < a->second;
+      }
+    }
+    if (!everywhere) continue;
+    quantities["sweep.trend." + name] = rising ? 1.0 : falling ? -1.0 : 0.0;
+  }
+}
+
 void run_sweep(app::RunContext& ctx, const std::vector<lab::SweepAxis>& axes) {
   lab::SweepOptions options;
   options.quiet = ctx.quiet;
@@ -133,6 +185,22 @@ void run_sweep(app::RunContext& ctx, const std::vector<lab::SweepAxis>& axes) {
     if (!member.error.empty()) failures += fmt::format("\n  {}: {}", member.folder, member.error);
   }
   add_sweep_aggregates(members, ctx.quantities);
+  add_sweep_trends(members, axes, ctx.quantities);
+  std::vector<std::string> notes;
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const auto& q = members[i].quantities;
+    for (int k = 0; q.count(fmt::format("stage.{}.steps", k)) > 0; ++k) {
+      const auto near = q.find(fmt::format("stage.{}.first_sf_p_in_near_p0", k));
+      if (near == q.end() || near->second == 0.0) continue;
+      notes.push_back(semifluidized_note(members[i].folder + " ", k,
+                                         q.at(fmt::format("stage.{}.first_sf_p_in_kpa", k)),
+                                         q.at(fmt::format("stage.{}.first_sf_p_cyc", k))));
+    }
+  }
+  for (const auto& note : notes) {
+    if (!ctx.quiet) fmt::print(stderr, "note: {}\n", note);
+  }
+  summary["notes"] = notes;
   summary["sweep"] = "sweep.csv";
   ctx.quantities["members"] = static_cast<double>(members.size());
   ctx.manifest.result_type = "lab_sweep";
@@ -165,7 +233,7 @@ std::optional<std::vector<std::string>> lab_quantities(io::CaseFile& file) {
     }
   }
   for (const auto& name : lab::quantity_names(members.front().lab_case)) {
-    for (const char* aggregate : {"min", "max", "spread", "last_change"}) {
+    for (const char* aggregate : {"min", "max", "spread", "last_change", "trend"}) {
       names.push_back(fmt::format("sweep.{}.{}", aggregate, name));
     }
   }

@@ -434,13 +434,22 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
     }
   }
   if (auto stop = table.optional_table("stop")) {
-    stop->expect_keys({"gamma_sa", "r_u", "l", "axial_strain"});
+    stop->expect_keys({"gamma_sa", "gamma_da", "r_u", "l", "axial_strain", "at_half_cycle_end"});
     stage.stop.gamma_sa = stop->optional_real("gamma_sa", io::Range::positive());
+    stage.stop.gamma_da = stop->optional_real("gamma_da", io::Range::positive());
     stage.stop.ru = stop->optional_real("r_u", io::Range::positive());
     stage.stop.l = stop->optional_real("l", io::Range::positive());
     stage.stop.axial_strain = stop->optional_real("axial_strain", io::Range::positive());
+    stage.stop.at_half_cycle_end = stop->boolean("at_half_cycle_end", false);
     stop->finish();
   }
+  auto& metrics = stage.metrics;
+  metrics.amplitude_criteria =
+      table.reals("amplitude_criteria", io::Range::positive(), metrics.amplitude_criteria);
+  metrics.double_amplitude_criteria = table.reals(
+      "double_amplitude_criteria", io::Range::positive(), metrics.double_amplitude_criteria);
+  metrics.gamma_sf_criteria =
+      table.reals("gamma_sf_criteria", io::Range::positive(), metrics.gamma_sf_criteria);
   table.finish();
   return stage;
 }

@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "lab/protocol.hpp"
+#include "material/sanisand.hpp"
 
 namespace liquefy::lab {
 namespace {
@@ -76,7 +77,9 @@ class TestRunner {
   TestRunner(const LabTest& test, const RunHooks& hooks)
       : test_(test),
         hooks_(hooks),
-        state_(material::initial_state(test.model, test.initial_stress, test.initial_void_ratio)) {}
+        state_(material::initial_state(test.model, test.initial_stress, test.initial_void_ratio)) {
+    initial_p_ = tensor::mean(material::stress(state_));
+  }
 
   TestResult run() {
     emit(0, 0.0, 0, false, false);
@@ -159,11 +162,29 @@ class TestRunner {
     const int substeps = solution.info.substeps;
     const int iterations = solution.iterations;
     const bool unreliable = solution.info.status == material::Status::unreliable;
+    const double l_before = liquefaction_factor(state_);
     accept(std::move(solution));
     const MetricSample s = sample(stage, start_strain, start_stress);
     emit(substeps, metrics.cycles(), iterations, reversal, unreliable);
     metrics.add(s);
+    if (s.l > l_before) note_semifluidized_entry(metrics);
     return s;
+  }
+
+  /// The first growth of l in a stage: which p_in (and so p_cyc) it grew with.
+  void note_semifluidized_entry(CycleMetrics& metrics) const {
+    const auto p_in = material::state_variable(state_, "p_in");
+    if (!p_in) return;
+    SemifluidizedEntry entry;
+    entry.step = step_;
+    entry.cycle = metrics.cycles();
+    entry.p_in = *p_in;
+    if (const auto* params = std::get_if<material::SanisandParams>(&test_.model)) {
+      entry.p_cyc = material::cyclic_pressure_factor(*params, *p_in);
+    }
+    entry.p0 = initial_p_;
+    entry.p_in_near_p0 = *p_in >= 0.9 * initial_p_;
+    metrics.semifluidized_entry(entry);
   }
 
   void accept(StepSolution&& solution) {
@@ -246,6 +267,9 @@ class TestRunner {
     // Stress conditions of standard tests hold their stage-start values (nominal increments
     // are zero), aimed at absolutely so solver tolerances do not accumulate into drift.
     const std::vector<double> held = base.stress_values(start_stress);
+    // Set when a stop criterion is met; with stop.at_half_cycle_end the stage goes on to the
+    // reversal that closes the running half-cycle.
+    std::string stop_reason;
     while (true) {
       if (cancelled()) return metrics.finish("cancelled");
       const StepControl control = base.all_strain()
@@ -312,21 +336,19 @@ class TestRunner {
         metrics.reversal();
         direction = -direction;
         guess = -guess;
+        if (!stop_reason.empty()) return metrics.finish(stop_reason);
         if (metrics.half_cycles() >= 2 * stage.max_cycles) return metrics.finish("max_cycles");
       }
       if (target_reached) return metrics.finish("target");
 
       const Voigt6 relative = strain_ - start_strain;
       const double magnitude = std::abs(driving_strain(stage, relative));
-      if (stage.stop.gamma_sa && magnitude >= *stage.stop.gamma_sa) {
-        return metrics.finish("stop.gamma_sa");
-      }
-      if (stage.stop.axial_strain && std::abs(relative(kZZ)) >= *stage.stop.axial_strain) {
-        return metrics.finish("stop.axial_strain");
-      }
-      if (stage.stop.ru && ru_ >= *stage.stop.ru) return metrics.finish("stop.r_u");
-      if (stage.stop.l && liquefaction_factor(state_) >= *stage.stop.l) {
-        return metrics.finish("stop.l");
+      if (stop_reason.empty()) {
+        stop_reason = met_stop_criterion(stage, relative, magnitude, metrics);
+        if (!stop_reason.empty()) {
+          metrics.mark_stop();
+          if (!(stage.stop.at_half_cycle_end && stage.cyclic())) return metrics.finish(stop_reason);
+        }
       }
       if (magnitude > stage.max_strain) {
         const std::string what =
@@ -367,6 +389,21 @@ class TestRunner {
       progress = std::max(progress, std::min(fraction_done, 1.0));
       report_progress(progress);
     }
+  }
+
+  /// The first stop criterion of a standard stage met by the state after a step ("" if none).
+  std::string met_stop_criterion(const Stage& stage, const Voigt6& relative, double magnitude,
+                                 const CycleMetrics& metrics) const {
+    if (stage.stop.gamma_sa && magnitude >= *stage.stop.gamma_sa) return "stop.gamma_sa";
+    if (stage.stop.gamma_da && metrics.running_double_amplitude() >= *stage.stop.gamma_da) {
+      return "stop.gamma_da";
+    }
+    if (stage.stop.axial_strain && std::abs(relative(kZZ)) >= *stage.stop.axial_strain) {
+      return "stop.axial_strain";
+    }
+    if (stage.stop.ru && ru_ >= *stage.stop.ru) return "stop.r_u";
+    if (stage.stop.l && liquefaction_factor(state_) >= *stage.stop.l) return "stop.l";
+    return {};
   }
 
   StageMetrics run_reconsolidation(const Stage& stage) {
@@ -497,6 +534,7 @@ class TestRunner {
   double ru_ = 0.0;
   TestResult result_;
   mutable long split_steps_ = 0;
+  double initial_p_ = 0.0;
 };
 
 }  // namespace

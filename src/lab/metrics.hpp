@@ -12,6 +12,11 @@
 //  - the double amplitude of a cycle is max − min of the strain over its two half-cycles;
 //  - initial liquefaction is the first step with r_u ≥ ru_threshold or p ≤ p_ratio · p0;
 //  - γ_sf of a half-cycle is Σ |Δγ| over its steps that end with p < p_th;
+//  - N to a double-amplitude criterion is N at the first step where the peak-to-peak strain
+//    over the running half-cycle and the one before it (one cycle, sliding by half-cycles)
+//    reaches it;
+//  - N to a γ_sf criterion is N at the first step where the running half-cycle's γ_sf reaches
+//    it;
 //  - a criterion not reached is std::nullopt, written as null, never a number.
 
 #include <optional>
@@ -25,6 +30,8 @@ struct MetricsOptions {
   double p_ratio_threshold = 0.01;  ///< initial liquefaction also when p ≤ this · p0
   double p_th = 10e3;               ///< semifluidized threshold [Pa] for γ_sf
   std::vector<double> amplitude_criteria{0.01, 0.03, 0.05};
+  std::vector<double> double_amplitude_criteria{0.01, 0.03, 0.05, 0.075};
+  std::vector<double> gamma_sf_criteria{};  ///< none unless the stage asks
 };
 
 /// One step as the metrics see it.
@@ -37,15 +44,41 @@ struct MetricSample {
   double l = 0.0;
 };
 
+/// The first step of a stage in which the strain liquefaction factor l grew (SANISAND-Sf's
+/// first semifluidized entry) and the p_cyc = (p_in/p_inr)^a it grew with. p_in starts at the
+/// initial p0, so a sample that reaches p_th within its first half-cycles grows l with
+/// p_cyc = (p0/p_inr)^a, which can be orders of magnitude above its value after later
+/// reversals (l then saturates within a few steps). The source's rule, kept, and reported.
+struct SemifluidizedEntry {
+  long step = 0;
+  double cycle = 0.0;
+  double p_in = 0.0;  ///< [Pa]
+  double p0 = 0.0;    ///< the test's initial mean effective stress [Pa]
+  double p_cyc = 1.0;
+  /// p_in is still about the initial p0 (≥ 0.9 p0): no reversal has lowered it yet.
+  bool p_in_near_p0 = false;
+};
+
 struct StageMetrics {
+  MetricsOptions options;  ///< the criteria the cycles_to_* entries belong to
   std::vector<long> reversal_steps;
   std::vector<double> amplitude_per_half_cycle;  ///< γ_SA or ε_a,SA
   std::vector<double> gamma_sf_per_half_cycle;
   std::vector<double> double_amplitude_per_cycle;  ///< complete cycles only
-  int half_cycles = 0;                             ///< completed (reversals)
+  std::vector<double> min_strain_per_half_cycle;   ///< driving strain from the stage start
+  std::vector<double> max_strain_per_half_cycle;
+  std::vector<double> l_per_half_cycle;  ///< largest l reached in each half-cycle
+  std::vector<double> max_ru_per_half_cycle;
+  int half_cycles = 0;  ///< completed (reversals)
   std::optional<double> cycles_to_liquefaction;
   std::optional<long> liquefaction_step;
   std::vector<std::optional<double>> cycles_to_amplitude;  ///< per MetricsOptions criterion
+  std::vector<std::optional<double>> cycles_to_double_amplitude;
+  std::vector<std::optional<double>> cycles_to_gamma_sf;
+  /// Half-cycle (0-based) in which a stop criterion was met; the stage may end later, at the
+  /// reversal that closes it (stop.at_half_cycle_end).
+  std::optional<int> stop_half_cycle;
+  std::optional<SemifluidizedEntry> first_semifluidized;
   double final_l = 0.0;
   double final_ru = 0.0;
   double max_ru = 0.0;
@@ -62,6 +95,12 @@ class CycleMetrics {
   void add(const MetricSample& sample);
   /// The step fed last was a reversal: its half-cycle ends there.
   void reversal();
+  /// A stop criterion was met in the running half-cycle (recorded once).
+  void mark_stop();
+  /// l grew in the step fed last (the first call is kept).
+  void semifluidized_entry(const SemifluidizedEntry& entry);
+  /// Peak-to-peak strain over the running half-cycle and the one before it.
+  double running_double_amplitude() const;
   int half_cycles() const { return completed_half_cycles_; }
   double cycles() const { return 0.5 * completed_half_cycles_; }
   /// Closes the running half-cycle (if it has steps) and returns the metrics.
@@ -80,9 +119,12 @@ class CycleMetrics {
   double half_min_ = 0.0;
   double half_max_ = 0.0;
   double half_gamma_sf_ = 0.0;
+  double half_max_l_ = 0.0;
+  double half_max_ru_ = 0.0;
+  double previous_half_min_ = 0.0;
+  double previous_half_max_ = 0.0;
+  bool has_previous_half_ = false;
   double previous_gamma_ = 0.0;
-  std::vector<double> half_min_list_;
-  std::vector<double> half_max_list_;
   bool any_sample_ = false;
   long last_step_ = 0;
 };

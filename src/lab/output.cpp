@@ -24,6 +24,15 @@ std::string criterion_name(double criterion) {
   return fmt::format("{:g}pct", criterion * 100.0);
 }
 
+nlohmann::json criteria_json(const std::vector<double>& criteria,
+                             const std::vector<std::optional<double>>& cycles) {
+  nlohmann::json j = nlohmann::json::object();
+  for (std::size_t i = 0; i < cycles.size() && i < criteria.size(); ++i) {
+    j[criterion_name(criteria[i])] = optional_json(cycles[i]);
+  }
+  return j;
+}
+
 nlohmann::json stage_json(const Stage& stage, const StageMetrics& m) {
   nlohmann::json j;
   j["type"] = to_string(stage.type);
@@ -46,6 +55,24 @@ nlohmann::json stage_json(const Stage& stage, const StageMetrics& m) {
         optional_json(m.cycles_to_amplitude[i]);
   }
   j["cycles_to_amplitude"] = criteria;
+  j["cycles_to_double_amplitude"] =
+      criteria_json(stage.metrics.double_amplitude_criteria, m.cycles_to_double_amplitude);
+  j["cycles_to_gamma_sf"] = criteria_json(stage.metrics.gamma_sf_criteria, m.cycles_to_gamma_sf);
+  j["l_per_half_cycle"] = m.l_per_half_cycle;
+  j["max_r_u_per_half_cycle"] = m.max_ru_per_half_cycle;
+  j["stop_half_cycle"] =
+      m.stop_half_cycle ? nlohmann::json(*m.stop_half_cycle) : nlohmann::json(nullptr);
+  if (m.first_semifluidized) {
+    const SemifluidizedEntry& entry = *m.first_semifluidized;
+    j["first_semifluidized"] = {{"step", entry.step},
+                                {"cycle", entry.cycle},
+                                {"p_in_kpa", entry.p_in * kToKpa},
+                                {"p0_kpa", entry.p0 * kToKpa},
+                                {"p_cyc", entry.p_cyc},
+                                {"p_in_near_p0", entry.p_in_near_p0}};
+  } else {
+    j["first_semifluidized"] = nullptr;
+  }
   j["r_u_threshold"] = stage.metrics.ru_threshold;
   j["p_th_kpa"] = stage.metrics.p_th * kToKpa;
   j["final_l"] = m.final_l;
@@ -197,12 +224,19 @@ std::vector<std::string> quantity_names(const LabCase& lab_case) {
     const std::string prefix = fmt::format("stage.{}.", k);
     for (const char* metric : {"cycles_to_liquefaction", "half_cycles", "cycles", "steps",
                                "final_l", "final_r_u", "max_r_u", "min_p_kpa", "max_abs_strain",
-                               "gamma_sa.<n>", "gamma_sf.<n>", "gamma_da.<n>", "gamma_sf_total"}) {
+                               "gamma_sa.<n>", "gamma_sf.<n>", "gamma_da.<n>", "gamma_sf_total",
+                               "l.<n>", "cycles_at_stop", "gamma_sf_at_stop", "gamma_sa_at_stop",
+                               "first_sf_p_cyc", "first_sf_p_in_kpa", "first_sf_p_in_near_p0"}) {
       names.push_back(prefix + metric);
     }
-    const auto& criteria = lab_case.test.stages[k].metrics.amplitude_criteria;
-    for (std::size_t i = 0; i < criteria.size(); ++i) {
-      names.push_back(prefix + "cycles_to_gamma_sa_" + amplitude_criterion_name(i));
+    const auto& options = lab_case.test.stages[k].metrics;
+    for (const auto& [name, criteria] :
+         {std::pair{"cycles_to_gamma_sa_", &options.amplitude_criteria},
+          std::pair{"cycles_to_gamma_da_", &options.double_amplitude_criteria},
+          std::pair{"cycles_to_gamma_sf_", &options.gamma_sf_criteria}}) {
+      for (double criterion : *criteria) {
+        names.push_back(prefix + name + criterion_name(criterion));
+      }
     }
     for (const auto& column : results_columns()) {
       for (const char* statistic : {"min.", "max.", "final."}) {
@@ -217,11 +251,6 @@ std::vector<std::string> quantity_names(const LabCase& lab_case) {
     }
   }
   return names;
-}
-
-std::string amplitude_criterion_name(std::size_t index) {
-  static const std::vector<std::string> defaults{"1pct", "3pct", "5pct"};
-  return index < defaults.size() ? defaults[index] : fmt::format("{}", index);
 }
 
 std::vector<double> results_row(const StepRecord& r) {
@@ -263,9 +292,31 @@ void add_metric_quantities(const std::vector<StageMetrics>& stages,
     const StageMetrics& m = stages[k];
     const std::string prefix = fmt::format("stage.{}.", k);
     if (m.cycles_to_liquefaction) q[prefix + "cycles_to_liquefaction"] = *m.cycles_to_liquefaction;
-    for (std::size_t i = 0; i < m.cycles_to_amplitude.size(); ++i) {
-      if (!m.cycles_to_amplitude[i]) continue;
-      q[prefix + "cycles_to_gamma_sa_" + amplitude_criterion_name(i)] = *m.cycles_to_amplitude[i];
+    auto add_criteria = [&](const std::string& name, const std::vector<double>& criteria,
+                            const std::vector<std::optional<double>>& cycles) {
+      for (std::size_t i = 0; i < cycles.size() && i < criteria.size(); ++i) {
+        if (cycles[i]) q[prefix + name + criterion_name(criteria[i])] = *cycles[i];
+      }
+    };
+    add_criteria("cycles_to_gamma_sa_", m.options.amplitude_criteria, m.cycles_to_amplitude);
+    add_criteria("cycles_to_gamma_da_", m.options.double_amplitude_criteria,
+                 m.cycles_to_double_amplitude);
+    add_criteria("cycles_to_gamma_sf_", m.options.gamma_sf_criteria, m.cycles_to_gamma_sf);
+    for (std::size_t i = 0; i < m.l_per_half_cycle.size(); ++i) {
+      q[fmt::format("{}l.{}", prefix, i)] = m.l_per_half_cycle[i];
+    }
+    if (m.stop_half_cycle) {
+      const auto index = static_cast<std::size_t>(*m.stop_half_cycle);
+      q[prefix + "cycles_at_stop"] = 0.5 * *m.stop_half_cycle;
+      if (index < m.gamma_sf_per_half_cycle.size()) {
+        q[prefix + "gamma_sf_at_stop"] = m.gamma_sf_per_half_cycle[index];
+        q[prefix + "gamma_sa_at_stop"] = m.amplitude_per_half_cycle[index];
+      }
+    }
+    if (m.first_semifluidized) {
+      q[prefix + "first_sf_p_cyc"] = m.first_semifluidized->p_cyc;
+      q[prefix + "first_sf_p_in_kpa"] = m.first_semifluidized->p_in * kToKpa;
+      q[prefix + "first_sf_p_in_near_p0"] = m.first_semifluidized->p_in_near_p0 ? 1.0 : 0.0;
     }
     q[prefix + "half_cycles"] = m.half_cycles;
     q[prefix + "cycles"] = 0.5 * m.half_cycles;

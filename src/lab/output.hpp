@@ -23,8 +23,6 @@ const std::vector<std::string>& results_columns();
 /// Every scalar quantity a run of this case can report ("<n>" = any index), for checking
 /// [[check]] quantities before the run.
 std::vector<std::string> quantity_names(const LabCase& lab_case);
-/// "1pct", "3pct", "5pct" for the default amplitude criteria, else the index.
-std::string amplitude_criterion_name(std::size_t index);
 /// One results.csv row for a step record (same order as results_columns()).
 std::vector<double> results_row(const StepRecord& record);
 

@@ -34,6 +34,10 @@ struct StopCriteria {
   std::optional<double> ru;            ///< r_u ≥ value
   std::optional<double> l;             ///< liquefaction factor ≥ value
   std::optional<double> axial_strain;  ///< |Δε_zz| ≥ value
+  std::optional<double> gamma_da;      ///< double amplitude over one cycle ≥ value
+  /// Cyclic stages: a criterion met ends the stage at the reversal that closes the running
+  /// half-cycle (so that half-cycle's metrics are complete), not at once.
+  bool at_half_cycle_end = false;
 };
 
 struct Stage {

@@ -96,6 +96,45 @@ TEST(LabMetrics, InitialLiquefactionByPorepressureOrByMeanStress) {
   EXPECT_DOUBLE_EQ(*b.cycles_to_liquefaction, 0.0);
 }
 
+TEST(LabMetrics, DoubleAmplitudeAndSemifluidizedCriteriaSlideWithTheHalfCycles) {
+  MetricsOptions options;
+  options.double_amplitude_criteria = {0.01, 0.03};
+  options.gamma_sf_criteria = {0.012};
+  Signal s{CycleMetrics(options, 100e3)};
+  // Peaks +0.4 %, −0.7 %, +2.4 %: peak-to-peak 1.1 % over half-cycles (0, 1), 3.1 % over (1, 2).
+  s.ramp_to(0.004, 1e-4, 80e3, 0.1, 0.05);
+  s.metrics.reversal();
+  s.ramp_to(-0.007, 1e-4, 5e3, 0.5, 0.2);  // below p_th = 10 kPa: 1.1 % of γ_sf
+  s.metrics.reversal();
+  s.ramp_to(0.024, 1e-4, 5e3, 0.9, 0.4);
+  const StageMetrics m = s.metrics.finish("cancelled");
+  // γ_DA first reaches 1 % in half-cycle 1 (one half-cycle completed), 3 % in half-cycle 2.
+  ASSERT_TRUE(m.cycles_to_double_amplitude[0] && m.cycles_to_double_amplitude[1]);
+  EXPECT_DOUBLE_EQ(*m.cycles_to_double_amplitude[0], 0.5);
+  EXPECT_DOUBLE_EQ(*m.cycles_to_double_amplitude[1], 1.0);
+  // A half-cycle's γ_sf reaches 1.2 % only in half-cycle 2 (half-cycle 1 gives 1.1 %).
+  ASSERT_TRUE(m.cycles_to_gamma_sf[0]);
+  EXPECT_DOUBLE_EQ(*m.cycles_to_gamma_sf[0], 1.0);
+  EXPECT_EQ(m.l_per_half_cycle, (std::vector<double>{0.05, 0.2, 0.4}));
+  EXPECT_EQ(m.max_ru_per_half_cycle, (std::vector<double>{0.1, 0.5, 0.9}));
+  EXPECT_NEAR(m.min_strain_per_half_cycle[1], -0.007, 1e-12);
+  EXPECT_NEAR(m.max_strain_per_half_cycle[2], 0.024, 1e-12);
+}
+
+TEST(LabMetrics, StopIsMarkedInItsHalfCycleOnce) {
+  Signal s{CycleMetrics({}, 100e3)};
+  s.ramp_to(0.004, 1e-4, 80e3);
+  s.metrics.reversal();
+  s.ramp_to(-0.002, 1e-4, 80e3);
+  s.metrics.mark_stop();
+  s.ramp_to(-0.004, 1e-4, 80e3);
+  s.metrics.mark_stop();  // the first mark is kept
+  s.metrics.reversal();
+  const StageMetrics m = s.metrics.finish("stop.l");
+  ASSERT_TRUE(m.stop_half_cycle);
+  EXPECT_EQ(*m.stop_half_cycle, 1);
+}
+
 TEST(LabMetrics, ReversalWithoutStepsIsNotAHalfCycle) {
   CycleMetrics metrics({}, 100e3);
   metrics.reversal();

@@ -2,9 +2,12 @@
 // their levels, amplitudes follow the closed forms, the state is carried across stages.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/error.hpp"
 #include "lab/iso_error.hpp"
 #include "lab_test_support.hpp"
+#include "material/sanisand_table.hpp"
 
 namespace liquefy::lab {
 namespace {
@@ -178,6 +181,71 @@ TEST(LabProtocols, StopCriterionEndsACyclicStage) {
   const auto result = run_test(test, {});
   EXPECT_EQ(result.stages[0].end_reason, "stop.gamma_sa");
   EXPECT_EQ(result.steps, 31);  // the first step with |γ| ≥ 0.305 %
+}
+
+TEST(LabProtocols, StopAtHalfCycleEndFinishesTheRunningHalfCycle) {
+  LabTest test = elastic_test(isotropic(100e3));
+  Stage stage;
+  stage.type = StageType::torsional;
+  stage.drainage = Drainage::drained;
+  stage.strain_amplitude = 0.004;
+  stage.max_cycles = 10;
+  stage.strain_increment = 1e-4;
+  stage.stop.gamma_sa = 0.00305;
+  stage.stop.at_half_cycle_end = true;
+  test.stages = {stage};
+  const auto result = run_test(test, {});
+  const StageMetrics& m = result.stages[0];
+  EXPECT_EQ(m.end_reason, "stop.gamma_sa");
+  EXPECT_EQ(result.steps, 40) << "on to the reversal at γ = 0.4 %";
+  EXPECT_EQ(m.half_cycles, 1);
+  ASSERT_TRUE(m.stop_half_cycle);
+  EXPECT_EQ(*m.stop_half_cycle, 0);
+}
+
+TEST(LabProtocols, DoubleAmplitudeStopsACyclicStage) {
+  LabTest test = elastic_test(isotropic(100e3));
+  Stage stage;
+  stage.type = StageType::torsional;
+  stage.drainage = Drainage::drained;
+  stage.strain_amplitude = 0.004;
+  stage.max_cycles = 10;
+  stage.strain_increment = 1e-4;
+  stage.stop.gamma_da = 0.00695;  // +0.4 % then down to −0.3 % (−0.295 %: round-off)
+  test.stages = {stage};
+  const auto result = run_test(test, {});
+  EXPECT_EQ(result.stages[0].end_reason, "stop.gamma_da");
+  EXPECT_EQ(result.steps, 40 + 70);
+}
+
+/// SANISAND-Sf's first semifluidized entry: p_in starts at p0, so a loose sample that falls
+/// below p_th on its first loading grows l with p_cyc = (p0/p_inr)^a (≈ 3000 for Ottawa F-65:
+/// (68/25)^8). The source's rule is kept; the metrics report it.
+TEST(LabProtocols, FirstSemifluidizedEntryBeforeAnyReversalIsReported) {
+  const material::SanisandParams ottawa = material::sanisand_from_table("ottawa-f65");
+  auto run = [&](const material::SanisandParams& params) {
+    LabTest test{params, tensor::from_components(51e3, 51e3, 102e3, 0, 0, 0), 0.79, {}, {}, {}};
+    Stage stage;
+    stage.type = StageType::simple_shear;
+    stage.drainage = Drainage::undrained;
+    stage.strain_increment = 1e-4;
+    stage.target_strain = 0.05;
+    test.stages = {stage};
+    return run_test(test, {}).stages.at(0);
+  };
+  const StageMetrics m = run(ottawa);
+  ASSERT_TRUE(m.first_semifluidized);
+  const SemifluidizedEntry& entry = *m.first_semifluidized;
+  EXPECT_TRUE(entry.p_in_near_p0);
+  EXPECT_NEAR(entry.p_in, 68e3, 1.0);
+  EXPECT_NEAR(entry.p_cyc, std::pow(entry.p_in / ottawa.p_inr, ottawa.a), 1e-9 * entry.p_cyc);
+  EXPECT_GT(entry.p_cyc, 2900.0);
+  // That p_cyc saturates l: with a = 0 (p_cyc = 1) the same test ends far lower.
+  material::SanisandParams no_cyclic_factor = ottawa;
+  no_cyclic_factor.a = 0.0;
+  const StageMetrics reference = run(no_cyclic_factor);
+  EXPECT_GT(m.final_l, 0.7);
+  EXPECT_LT(reference.final_l, 0.5 * m.final_l);
 }
 
 TEST(LabProtocols, GeneralStageRunsItsConditions) {
