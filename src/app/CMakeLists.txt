@@ -1,7 +1,7 @@
 # liquefy_app: the command registry and the run lifecycle (runner), a library so the tests can
 # drive the runner with their own test-only commands.
 set(LIQUEFY_APP_LIBS liquefy::core liquefy::material liquefy::io)
-foreach(module lab dem continuum)
+foreach(module lab calibrate dem continuum)
   if(TARGET liquefy_${module})
     list(APPEND LIQUEFY_APP_LIBS liquefy::${module})
   endif()
