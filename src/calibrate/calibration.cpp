@@ -64,6 +64,8 @@ class EvaluationLog {
     header_.insert(header_.end(), {"objective", "failed", "seconds"});
     for (const auto& c : member_columns(spec)) header_.push_back(c);
     std::error_code ec;
+    // An empty file is one created by a run stopped before its header was written.
+    if (fs::exists(path, ec) && fs::file_size(path, ec) == 0) fs::remove(path, ec);
     if (fs::exists(path, ec)) load();
     file_ = std::fopen(path.string().c_str(), "a");
     if (file_ == nullptr) {
