@@ -343,22 +343,21 @@ RunResult Evaluator::run(const RunPlan& plan, const std::vector<double>& values)
       column_index.push_back(static_cast<std::size_t>(it - names.begin()));
       result.columns[column];
     }
-    lab::ColumnStatistics statistics;
     lab::RunHooks hooks;
     hooks.cancelled = [] { return cancel::requested(); };
-    hooks.on_step = [&](const lab::StepRecord& record) {
-      statistics.record(record);
-      if (column_index.empty()) return;
-      const std::vector<double> row = lab::results_row(record);
-      for (std::size_t c = 0; c < column_index.size(); ++c) {
-        result.columns[plan.columns[c]].push_back(row[column_index[c]]);
-      }
-      result.row_stage.push_back(record.stage);
-    };
-    const lab::TestResult test = lab::run_test(lab_case.test, hooks);
-    result.stages = test.stages;
-    result.cancelled = test.cancelled;
-    lab::add_run_quantities(test, statistics, result.quantities);
+    if (!column_index.empty()) {
+      hooks.on_step = [&](const lab::StepRecord& record) {
+        const std::vector<double> row = lab::results_row(record);
+        for (std::size_t c = 0; c < column_index.size(); ++c) {
+          result.columns[plan.columns[c]].push_back(row[column_index[c]]);
+        }
+        result.row_stage.push_back(record.stage);
+      };
+    }
+    lab::RunOutput output = lab::run_case_in_memory(lab_case, hooks);
+    result.stages = std::move(output.result.stages);
+    result.cancelled = output.result.cancelled;
+    result.quantities = std::move(output.quantities);
   } catch (const Error& e) {
     if (e.kind() == ErrorKind::internal) throw;
     result.error = e.what();
