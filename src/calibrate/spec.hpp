@@ -36,7 +36,7 @@ struct Parameter {
 enum class Metric : std::uint8_t {
   cycles_to_amplitude,             ///< N to γ_SA (ε_a,SA) = level
   cycles_to_double_amplitude,      ///< N to γ_DA = level
-  cycles_to_initial_liquefaction,  ///< N to r_u ≥ ru_threshold (or p ≤ p-ratio p0)
+  cycles_to_initial_liquefaction,  ///< N to r_u ≥ r_u_threshold (or p ≤ p-ratio p0)
   cycles_to_l,                     ///< N to l = level
   gamma_sf_at_l,                   ///< γ_sf of the half-cycle in which l first reaches level
   cycles_to_gamma_sf,              ///< N to a half-cycle γ_sf = level
