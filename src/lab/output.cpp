@@ -222,11 +222,26 @@ std::vector<std::string> quantity_names(const LabCase& lab_case) {
   }
   for (std::size_t k = 0; k < lab_case.test.stages.size(); ++k) {
     const std::string prefix = fmt::format("stage.{}.", k);
-    for (const char* metric : {"cycles_to_liquefaction", "half_cycles", "cycles", "steps",
-                               "final_l", "final_r_u", "max_r_u", "min_p_kpa", "max_abs_strain",
-                               "gamma_sa.<n>", "gamma_sf.<n>", "gamma_da.<n>", "gamma_sf_total",
-                               "l.<n>", "cycles_at_stop", "gamma_sf_at_stop", "gamma_sa_at_stop",
-                               "first_sf_p_cyc", "first_sf_p_in_kpa", "first_sf_p_in_near_p0"}) {
+    for (const char* metric : {"cycles_to_liquefaction",
+                               "half_cycles",
+                               "cycles",
+                               "steps",
+                               "final_l",
+                               "final_r_u",
+                               "max_r_u",
+                               "min_p_kpa",
+                               "max_abs_strain",
+                               "gamma_sa.<n>",
+                               "gamma_sf.<n>",
+                               "gamma_da.<n>",
+                               "gamma_sf_total",
+                               "l.<n>",
+                               "cycles_at_stop",
+                               "gamma_sf_at_stop",
+                               "gamma_sa_at_stop",
+                               "first_sf_p_cyc",
+                               "first_sf_p_in_kpa",
+                               "first_sf_p_in_near_p0"}) {
       names.push_back(prefix + metric);
     }
     const auto& options = lab_case.test.stages[k].metrics;
