@@ -292,7 +292,10 @@ Stage read_stage(io::TableReader table, std::size_t index, const material::Mater
                      "hold_strain",
                      "hold_stress",
                      "substeps",
-                     "time_increment"});
+                     "time_increment",
+                     "amplitude_criteria",
+                     "double_amplitude_criteria",
+                     "gamma_sf_criteria"});
   const std::string type = table.choice(
       "type", {"triaxial", "simple_shear", "torsional", "reconsolidation", "general", "history"});
   const std::map<std::string, StageType> types{

@@ -100,6 +100,26 @@ stop = { r_u = 0.9 }
   EXPECT_EQ(s.max_cycles, 4);
 }
 
+// The cycle-metric keys of a cyclic stage reach the stage (criteria levels, stop on γ_DA, stop at
+// the end of the half-cycle), and a typo among them is named.
+TEST(LabCase, ReadsTheCycleMetricKeysOfAStage) {
+  const LabCase c = parse(kDss + R"(
+amplitude_criteria = [0.02]
+double_amplitude_criteria = [0.07, 0.1]
+gamma_sf_criteria = [0.06]
+stop = { gamma_da = 0.07, l = 0.6, at_half_cycle_end = true }
+)");
+  const Stage& s = c.test.stages.at(0);
+  EXPECT_EQ(s.metrics.amplitude_criteria, (std::vector<double>{0.02}));
+  EXPECT_EQ(s.metrics.double_amplitude_criteria, (std::vector<double>{0.07, 0.1}));
+  EXPECT_EQ(s.metrics.gamma_sf_criteria, (std::vector<double>{0.06}));
+  EXPECT_DOUBLE_EQ(*s.stop.gamma_da, 0.07);
+  EXPECT_DOUBLE_EQ(*s.stop.l, 0.6);
+  EXPECT_TRUE(s.stop.at_half_cycle_end);
+  const Error e = input_failure(kDss + "gamma_sf_criterion = [0.06]\n");
+  EXPECT_NE(std::string(e.what()).find("gamma_sf_criterion"), std::string::npos) << e.what();
+}
+
 // Keys left out of [integration] take the library's defaults (IntegrationOptions{}), not values
 // of the reader's own; the former default stays reachable by its keys.
 TEST(LabCase, IntegrationDefaultsFollowTheLibrary) {
