@@ -331,9 +331,29 @@ Parameter read_parameter(io::TableReader table) {
   return p;
 }
 
+bool preset_char(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+}
+
+/// The default preset name: the case file's stem with every character a file name should not
+/// carry replaced by '-' (a stem such as "E from q at 0.1 %" must not make an error of a key
+/// the user never wrote).
+std::string default_preset_name(const std::string& stem) {
+  std::string name;
+  for (char c : stem) {
+    if (preset_char(c)) {
+      name += c;
+    } else if (!name.empty() && name.back() != '-') {
+      name += '-';
+    }
+  }
+  while (!name.empty() && name.back() == '-') name.pop_back();
+  return name.empty() ? "calibration" : name;
+}
+
 Settings read_settings(io::TableReader& root, const io::CaseFile& file) {
   Settings s;
-  s.preset_name = file.name();
+  s.preset_name = default_preset_name(file.name());
   auto table = root.optional_table("calibration");
   if (!table) return s;
   s.algorithm = table->choice("algorithm", {"bobyqa", "nelder_mead"}, "bobyqa") == "nelder_mead"
@@ -345,17 +365,16 @@ Settings read_settings(io::TableReader& root, const io::CaseFile& file) {
       table->real("objective_tolerance", io::Range::non_negative(), s.objective_tolerance);
   s.initial_step = table->real("initial_step", io::Range::open(0.0, 1.0), s.initial_step);
   s.threads = static_cast<unsigned>(table->integer("threads", 0, 4096, 0));
+  const bool preset_given = table->has("preset");
   s.preset_name = table->string("preset", s.preset_name);
   s.lab_set = table->strings("lab_set", {});
   s.sensitivity = table->boolean("sensitivity", true);
   s.sensitivity_step =
       table->real("sensitivity_step", io::Range::open(0.0, 0.5), s.sensitivity_step);
   s.missing_penalty = table->real("missing_penalty", io::Range::positive(), s.missing_penalty);
-  const bool name_ok =
-      !s.preset_name.empty() && std::all_of(s.preset_name.begin(), s.preset_name.end(), [](char c) {
-        return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
-      });
-  if (!name_ok) {
+  const bool name_ok = !s.preset_name.empty() &&
+                       std::all_of(s.preset_name.begin(), s.preset_name.end(), preset_char);
+  if (preset_given && !name_ok) {
     throw keyed(*table, "preset", "a preset name is a file name",
                 "letters, digits, '-', '_' and '.'");
   }

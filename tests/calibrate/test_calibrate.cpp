@@ -337,6 +337,22 @@ type = "triaxial"
 target_axial_strain = 1e-3
 )";
 
+// The preset file is named after the case file unless [calibration] preset says otherwise: a
+// stem with spaces or '%' becomes a file name, a given name must already be one.
+TEST(CalibrateInput, PresetNameDefaultsToTheCaseFileStemMadeAFileName) {
+  const std::string parameter = R"(
+[[parameter]]
+key = "material.young_modulus_mpa"
+min = 20
+max = 50
+)";
+  io::CaseFile file = io::CaseFile::parse(parameter + kTarget, "E from q at 0.1 %.toml", {});
+  EXPECT_EQ(read_spec(file).settings.preset_name, "E-from-q-at-0.1");
+  const std::string e =
+      error_of(std::string("[calibration]\npreset = \"my fit\"\n") + parameter + kTarget);
+  EXPECT_NE(e.find("calibration.preset"), std::string::npos) << e;
+}
+
 TEST(CalibrateInput, BoundsInTheWrongOrder) {
   const std::string e = error_of(std::string(R"(
 [[parameter]]
