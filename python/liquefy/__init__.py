@@ -7,12 +7,14 @@
     r["tau_xz_kpa"], r.metrics["stages"][0]["cycles_to_amplitude"]["3pct"]
     s = liquefy.sweep(case, {"stage.0.csr": [0.15, 0.174, 0.2]})
     d = liquefy.run("examples/dem/00-ci-small.toml", reduced=True)   # any command
+    c = liquefy.calibrate("examples/calibrate/01-ottawa-sf-x-cl.toml")  # c.parameters, c.objective
     liquefy.load("runs/…"), liquefy.plot("runs/…")
 
 Everything goes through the C++ readers and drivers of the CLI (docs/python.md).
 """
 
 from . import _liquefy
+from .calibrate import CalibrationResult, calibrate
 from .errors import InputError, LiquefyError, LiquefyIOError, NumericalError, RunFailed
 from .lab import LabResult, SweepMember, SweepResult, lab, sweep
 from .material import Material, State
