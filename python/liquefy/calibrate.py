@@ -19,7 +19,7 @@ class CalibrationResult:
     """What a calibration found: ``parameters`` (key → fitted value, e.g.
     ``{"material.x": 4.7}``), ``objective`` and ``objective_start`` (F of (C4) at the optimum
     and at the start), ``evaluations`` (asked by the optimizer, ``cached`` of them answered
-    from an earlier evaluations.csv), ``termination`` (NLopt's reason), ``targets`` (per
+    from evaluations.csv without running: a resumed run's, or a point asked twice), ``termination`` (NLopt's reason), ``targets`` (per
     target: name, metric and per member the target, tolerance, start and best values,
     ``within_tolerance``), ``material_toml`` (the fitted ``[material]`` fragment, ready to
     paste), ``preset_file`` (its named preset file), ``report`` (all of calibration.json) and

@@ -64,8 +64,16 @@ void run_calibrate(app::RunContext& ctx) {
   ctx.manifest.extra_json = summary.dump();
 }
 
-const app::Registrar registrar{app::CaseCommand{
-    "calibrate", "Fit material, integration or initial-state keys of lab cases to targets (NLopt)",
-    "calibration", run_calibrate}};
+app::CaseCommand calibrate_command() {
+  app::CaseCommand command{
+      "calibrate",
+      "Fit material, integration or initial-state keys of lab cases to targets (NLopt)",
+      "calibration", run_calibrate};
+  // `liquefy calibrate CASE --out DIR` again resumes from DIR/evaluations.csv.
+  command.resumes_in_out_dir = true;
+  return command;
+}
+
+const app::Registrar registrar{calibrate_command()};
 
 }  // namespace

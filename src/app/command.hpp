@@ -59,6 +59,10 @@ struct CaseCommand {
   std::function<std::optional<std::vector<std::string>>(io::CaseFile&)> read_case;
   /// A `--set` that is valid for this command's cases, shown in `--help`.
   std::string example_override;
+  /// The command continues an earlier run of itself in the same --out folder (calibrate
+  /// answers the optimizer from its evaluations.csv), so a folder holding one is accepted
+  /// without --force (which still empties it: a fresh start).
+  bool resumes_in_out_dir = false;
 };
 
 /// A command with its own options (presets, plot, verify...). `setup` adds options and a

@@ -74,7 +74,19 @@ struct OutputFolder {
 /// or the folder already holds files (another run's, which must not mix with this one's)
 /// and `force` is not given. Under `force` only a folder that is a liquefy run (has
 /// run.json) is emptied, and only later (empty_if_forced), once the case has been read.
-OutputFolder prepare_output_dir(const fs::path& dir, bool force) {
+/// The command of the earlier run whose run.json is in `dir` ("" when none can be read).
+std::string earlier_run_command(const fs::path& dir) {
+  std::ifstream in(dir / "run.json");
+  if (!in) return {};
+  const nlohmann::json manifest = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!manifest.is_object() || !manifest.contains("command") || !manifest["command"].is_string()) {
+    return {};
+  }
+  return manifest["command"].get<std::string>();
+}
+
+OutputFolder prepare_output_dir(const fs::path& dir, bool force,
+                                const std::string& resuming_command) {
   std::error_code ec;
   OutputFolder folder{.dir = dir};
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
@@ -82,7 +94,11 @@ OutputFolder prepare_output_dir(const fs::path& dir, bool force) {
   }
   if (fs::is_directory(dir, ec)) {
     folder.owns_contents = !has_entries(dir);
-    if (!folder.owns_contents) {
+    // A command that continues its own earlier run in place (calibrate: evaluations.csv) keeps
+    // the folder of an earlier run of the same command; --force still starts it over.
+    const bool resumes = !folder.owns_contents && !force && !resuming_command.empty() &&
+                         earlier_run_command(dir) == resuming_command;
+    if (!folder.owns_contents && !resumes) {
       if (!force) {
         throw output_error(
             dir,
@@ -329,7 +345,8 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
     }
     const std::string case_name = request.case_file.stem().string();
     outcome.out_dir = request.out_dir.empty() ? default_out_dir(case_name, start) : request.out_dir;
-    folder = prepare_output_dir(outcome.out_dir, request.force);
+    folder = prepare_output_dir(outcome.out_dir, request.force,
+                                command.resumes_in_out_dir ? command.name : std::string());
 
     case_file.emplace(io::CaseFile::load(request.case_file, request.overrides));
     if (request.reduced) {
@@ -358,7 +375,8 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
       if (const auto names = command.read_case(*case_file))
         io::check_quantities_exist(checks, *names);
     }
-    if (!folder.owns_contents) folder.empty();  // --force: the earlier run goes now
+    // --force: the earlier run goes now (a resumable command's own earlier run otherwise stays)
+    if (!folder.owns_contents && request.force) folder.empty();
   } catch (...) {
     return reject(case_file ? &*case_file : nullptr, &folder);
   }

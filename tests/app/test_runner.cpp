@@ -297,6 +297,29 @@ TEST_F(Runner, ReusedOutputFolderIsRefusedUnlessForcedAndForceEmptiesIt) {
   EXPECT_TRUE(fs::exists(out_dir / "series.csv"));
 }
 
+// A command that resumes in place (calibrate) keeps the folder of its own earlier run without
+// --force; another command's folder is still refused, and --force still starts over.
+TEST_F(Runner, AResumingCommandKeepsItsOwnEarlierRunOnly) {
+  CaseCommand resuming = series_command();
+  resuming.resumes_in_out_dir = true;
+  write_text(case_file, "[series]\ne0 = 0.7\n");
+  std::ostringstream out, err;
+  const auto request = CaseRunRequest{.case_file = case_file, .out_dir = out_dir, .quiet = true};
+  ASSERT_EQ(run_case(resuming, request, out, err).exit_code, kExitOk) << err.str();
+  write_text(out_dir / "progress.csv", "kept\n");
+  ASSERT_EQ(run_case(resuming, request, out, err).exit_code, kExitOk) << err.str();
+  EXPECT_EQ(read_text(out_dir / "progress.csv"), "kept\n");
+
+  resuming.name = "other";
+  EXPECT_EQ(run_case(resuming, request, out, err).exit_code, kExitInputError);
+  EXPECT_TRUE(fs::exists(out_dir / "progress.csv"));
+  resuming.name = "series";
+  auto forced = request;
+  forced.force = true;
+  ASSERT_EQ(run_case(resuming, forced, out, err).exit_code, kExitOk) << err.str();
+  EXPECT_FALSE(fs::exists(out_dir / "progress.csv"));
+}
+
 TEST_F(Runner, ForceNeverEmptiesAFolderThatIsNotARun) {
   fs::create_directories(out_dir);
   write_text(out_dir / "thesis.tex", "precious\n");

@@ -28,7 +28,7 @@ def test_calibrate_a_dict_recovers_the_closed_form_and_resumes(tmp_path):
     result = liquefy.calibrate(CASE, out=tmp_path / "fit")
     assert result.parameters["material.young_modulus_mpa"] == pytest.approx(60.0, rel=1e-4)
     assert result.objective < 1e-6 < result.objective_start
-    assert result.within_tolerance and result.evaluations > 1 and result.cached == 0
+    assert result.within_tolerance and result.evaluations > 1 and result.cached < result.evaluations
     assert "young_modulus_mpa = 6" in result.material_toml
     assert result.preset_file is not None and result.preset_file.is_file()
     assert result.results.result_type == "calibration"
