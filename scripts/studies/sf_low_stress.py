@@ -66,7 +66,8 @@ def measure(metrics):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--liquefy", required=True)
-    ap.add_argument("--key", default="integration.low_stress_ratio")
+    ap.add_argument("--key", default="integration.low_stress_ratio",
+                    help="the case key varied; env:NAME varies an environment variable instead")
     ap.add_argument("--values", required=True, help="comma-separated values of --key")
     ap.add_argument("--set", action="append", default=[], help="extra KEY=VALUE for every run")
     ap.add_argument("--increment", default="1e-5")
@@ -97,12 +98,16 @@ def main():
                 if label not in wanted or (value, label) in done:
                     continue
                 run_dir = out / f"{args.key}={value}" / label
+                env = dict(os.environ)
                 cmd = [args.liquefy, "lab", str(case), "-q", "--out", str(run_dir),
-                       "--set", f"{args.key}={value}", "--set", f"material.x={x}",
-                       "--set", f"material.c_l={cl}"]
+                       "--set", f"material.x={x}", "--set", f"material.c_l={cl}"]
+                if args.key.startswith("env:"):
+                    env[args.key[4:]] = value  # a switch of a research build, not a case key
+                else:
+                    cmd += ["--set", f"{args.key}={value}"]
                 for s in EXTRA.get(label, []) + args.set:
                     cmd += ["--set", s]
-                p = subprocess.run(cmd, capture_output=True, text=True)
+                p = subprocess.run(cmd, capture_output=True, text=True, env=env)
                 if p.returncode not in (0, 1):
                     print(p.stderr, file=sys.stderr)
                     continue
