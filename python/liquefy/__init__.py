@@ -13,8 +13,16 @@
 Everything goes through the C++ readers and drivers of the CLI (docs/python.md).
 """
 
-from . import _liquefy
-from .calibrate import CalibrationResult, calibrate
+import os
+
+# OpenMP threads that spin while they wait lose to one thread on a busy machine; libgomp reads
+# the policy once, when _liquefy loads it, so it is set before (the CLI does the same; a value
+# the user set is kept).
+if "GOMP_SPINCOUNT" not in os.environ:
+    os.environ.setdefault("OMP_WAIT_POLICY", "passive")
+
+from . import _liquefy  # noqa: E402
+from .calibrate import CalibrationResult, calibrate  # noqa: E402
 from .errors import InputError, LiquefyError, LiquefyIOError, NumericalError, RunFailed
 from .lab import LabResult, SweepMember, SweepResult, lab, sweep
 from .material import Material, State

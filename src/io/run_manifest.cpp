@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <ctime>
 #include <nlohmann/json.hpp>
 
@@ -74,6 +75,14 @@ std::string RunManifest::to_json() const {
   j["error"] = error_message;
   j["warnings"] = warnings;
   j["summary"] = embed(extra_json);
+  // The environment that decides threads and how they wait (results do not depend on it;
+  // run times do): null when unset.
+  json environment = json::object();
+  for (const char* name : {"OMP_NUM_THREADS", "OMP_WAIT_POLICY", "LIQUEFY_THREADS"}) {
+    const char* value = std::getenv(name);
+    environment[name] = value != nullptr ? json(value) : json(nullptr);
+  }
+  j["environment"] = environment;
   return j.dump(2) + "\n";
 }
 
