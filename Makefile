@@ -2,7 +2,7 @@
 SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 
-.PHONY: setup run test bench validate build-release build-ci format clean
+.PHONY: setup run test fuzz bench validate build-release build-ci format clean
 
 setup:
 	@bash scripts/setup
@@ -23,11 +23,17 @@ run: build-release
 test: build-ci
 	@ctest --preset ci
 
+# The case-file reader fuzzer: RUNS inputs (default 10^6, as in `make validate`).
+RUNS ?= 1000000
+fuzz: setup
+	@bash scripts/fuzz $(RUNS)
+
 bench: build-release
 	@bash scripts/bench build/release
 
 validate: build-release
 	@bash scripts/validate build/release
+	@bash scripts/fuzz 1000000
 
 format:
 	@clang-format -i $$(git ls-files '*.cpp' '*.hpp')

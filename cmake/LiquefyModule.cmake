@@ -6,7 +6,13 @@ function(liquefy_apply_flags target)
   if(LIQUEFY_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
-  if(LIQUEFY_SANITIZE)
+  if(LIQUEFY_FUZZ)
+    # ASan + UBSan, plus coverage for libFuzzer in every target (the fuzz targets link
+    # -fsanitize=fuzzer, its main; the tests run instrumented code without it).
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+      -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  elseif(LIQUEFY_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
       -fno-sanitize-recover=undefined)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)

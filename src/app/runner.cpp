@@ -152,7 +152,7 @@ OutputFolder prepare_output_dir(const fs::path& dir, bool force,
 
 /// `[reduced] set = ["key=value", ...]` read straight from the TOML text: the validating
 /// reader has no string-array accessor, and these strings are overrides, not case values.
-std::vector<std::string> reduced_overrides(const io::CaseFile& case_file) {
+std::vector<std::string> read_reduced_overrides(const io::CaseFile& case_file) {
   toml::table table;
   try {
     table = toml::parse(case_file.toml_text(), case_file.file().string());
@@ -316,6 +316,26 @@ int report_current_exception(std::ostream& err, std::string* message,
   return code;
 }
 
+std::vector<std::string> reduced_overrides(const io::CaseFile& case_file) {
+  return read_reduced_overrides(case_file);
+}
+
+std::vector<io::CheckSpec> read_whole_case(const CaseCommand& command, io::CaseFile& case_file) {
+  io::TableReader root = case_file.root();
+  const std::string declared = root.string("command", command.name);
+  if (declared != command.name) {
+    throw input_error(
+        fmt::format("this case is for `liquefy {}`, not `liquefy {}`", declared, command.name),
+        root.context("command"));
+  }
+  if (auto reduced = root.optional_table("reduced")) reduced->accept_all();
+  std::vector<io::CheckSpec> checks = io::read_checks(root);
+  if (command.read_case) {
+    if (const auto names = command.read_case(case_file)) io::check_quantities_exist(checks, *names);
+  }
+  return checks;
+}
+
 CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& request,
                         std::ostream& out, std::ostream& err) {
   CaseRunOutcome outcome;
@@ -328,6 +348,11 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
     outcome.wall_seconds = seconds_between(start, std::chrono::system_clock::now());
     return outcome;
   };
+
+  // From the first moment: a Ctrl-C while the case is read or run.json is first written
+  // must not kill the process between creating the folder and finalising it. The command
+  // sees the request at its first poll and finalises an interrupted run.
+  cancel::install_signal_handler();
 
   // Phase 1: read and validate everything; nothing may be left behind when the case or the
   // output folder is unusable.
@@ -350,7 +375,7 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
 
     case_file.emplace(io::CaseFile::load(request.case_file, request.overrides));
     if (request.reduced) {
-      overrides = reduced_overrides(*case_file);
+      overrides = read_reduced_overrides(*case_file);
       if (!overrides.empty()) {
         overrides.insert(overrides.end(), request.overrides.begin(), request.overrides.end());
         case_file.emplace(io::CaseFile::load(request.case_file, overrides));
@@ -362,19 +387,7 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
       if (!quiet) err << "warning: " << text << '\n';
     });
 
-    io::TableReader root = case_file->root();
-    const std::string declared = root.string("command", command.name);
-    if (declared != command.name) {
-      throw input_error(
-          fmt::format("this case is for `liquefy {}`, not `liquefy {}`", declared, command.name),
-          root.context("command"));
-    }
-    if (auto reduced = root.optional_table("reduced")) reduced->accept_all();
-    checks = io::read_checks(root);
-    if (command.read_case) {
-      if (const auto names = command.read_case(*case_file))
-        io::check_quantities_exist(checks, *names);
-    }
+    checks = read_whole_case(command, *case_file);
     // --force: the earlier run goes now (a resumable command's own earlier run otherwise stays)
     if (!folder.owns_contents && request.force) folder.empty();
   } catch (...) {
@@ -400,7 +413,6 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
     manifest.warnings = warnings;
     manifest.write(outcome.out_dir);
     io::write_file_atomically(outcome.out_dir / "case.toml", case_file->toml_text());
-    cancel::install_signal_handler();
     command.run(context);
     handler_finished = true;
   } catch (const Error& e) {

@@ -15,6 +15,7 @@
 #include "app/command.hpp"
 #include "core/cancel.hpp"
 #include "io/case_file.hpp"
+#include "io/check.hpp"
 #include "io/run_manifest.hpp"
 
 namespace liquefy::app {
@@ -49,6 +50,17 @@ struct CaseRunOutcome {
   int checks_skipped = 0;  ///< full-size-only checks in a reduced run
   double wall_seconds = 0.0;
 };
+
+/// The case's `[reduced] set = ["key=value", ...]` overrides (empty without [reduced]); input
+/// error when the entry is not an array of such strings.
+std::vector<std::string> reduced_overrides(const io::CaseFile& case_file);
+
+/// What run_case reads before it touches the output folder: the `command` key, `[reduced]`,
+/// the `[[check]]` entries and, through `command.read_case`, the command's whole case (a check
+/// on a quantity the command cannot report is an input error). Returns the checks. Throws
+/// liquefy::Error; bad input is ErrorKind::input. Computes nothing and writes nothing (the
+/// case-reader fuzzer, fuzz/case_reader.cpp, drives it with arbitrary text).
+std::vector<io::CheckSpec> read_whole_case(const CaseCommand& command, io::CaseFile& case_file);
 
 /// Runs one case through `command`: everything the command's handler does not do itself.
 /// Never throws; messages go to `out` (summary, unless quiet) and `err` (errors).

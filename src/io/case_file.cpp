@@ -116,7 +116,14 @@ std::string join(const std::vector<std::string>& items, const std::string& sep) 
   return out;
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
+// The fuzzer (fuzz/) spends most of its time in this table's comparisons when they are
+// instrumented; their branches say nothing about the reader's paths.
+#if defined(__clang__)
+#define LIQUEFY_NO_COVERAGE [[clang::no_sanitize("coverage")]]
+#else
+#define LIQUEFY_NO_COVERAGE
+#endif
+LIQUEFY_NO_COVERAGE std::size_t edit_distance(const std::string& a, const std::string& b) {
   // Optimal string alignment: a swapped pair of letters counts as one edit (typo "nu" "un").
   const std::size_t n = a.size();
   const std::size_t m = b.size();
@@ -163,6 +170,9 @@ std::string closest_match(const std::string& word, const std::vector<std::string
   std::string best;
   std::size_t best_distance = threshold + 1;
   for (const auto& c : candidates) {
+    // The distance is at least the difference in length: no O(n m) table for a key that
+    // cannot be close (a pasted paragraph as a key).
+    if ((w.size() > c.size() ? w.size() - c.size() : c.size() - w.size()) > threshold) continue;
     const std::size_t dist = edit_distance(w, lower(c));
     if (dist < best_distance && dist < std::max(w.size(), c.size())) {
       best = c;
@@ -239,7 +249,14 @@ struct TableReader::Shared {
       c.value.clear();
       what = fmt::format("{} {}{}{}", what, table ? "[" : "[[", prefix + key, table ? "]" : "]]");
     }
-    const auto listed = !info.asked.empty() ? info.asked : info.declared;
+    // A table that declares its keys lists them all (and any asked beyond them); otherwise
+    // the keys the readers asked for so far.
+    std::vector<std::string> listed = info.has_declaration ? info.declared : info.asked;
+    if (info.has_declaration) {
+      for (const auto& k : info.asked) {
+        if (std::find(listed.begin(), listed.end(), k) == listed.end()) listed.push_back(k);
+      }
+    }
     if (!listed.empty()) c.allowed = "keys " + join(listed, ", ");
     if (suggestion.empty()) return input_error(what, c);
     return input_error(table ? fmt::format("{}; did you mean [{}{}]?", what, prefix, suggestion)
