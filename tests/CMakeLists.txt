@@ -1,4 +1,4 @@
-foreach(module core io material lab calibrate dem continuum app)
+foreach(module core io material lab calibrate dem continuum app docs)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -194,7 +194,10 @@ const std::vector<io::ColumnDoc>& results_column_docs() {
       {"eps_q", "deviatoric strain ε_q = 2/3 (ε_zz − ε_xx)"},
       {"void_ratio", "void ratio e"},
       {"psi", "state parameter ψ = e − e_c(p′); empty for models without a critical state"},
-      {"r_u", "excess pore pressure ratio r_u = 1 − p′/p′_0 (σ′_v/σ′_v0 in simple shear)"},
+      {"r_u",
+       "excess pore pressure ratio since the stage start: Δu/p′_0 with Δu = −Δσ′_xx in "
+       "triaxial (constant cell pressure), 1 − σ′_v/σ′_v0 in simple shear, 1 − p′/p′_0 "
+       "otherwise; 0 in drained stages"},
       {"l", "strain liquefaction factor l of SANISAND-Sf (0 for other models)"},
       {"substeps", "material sub-increments taken in the step"},
       {"eta", "stress ratio η = q / p′"},

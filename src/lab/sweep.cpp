@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "core/cancel.hpp"
 #include "core/error.hpp"
@@ -115,6 +116,23 @@ const std::vector<io::ColumnDoc>& sweep_stage_column_docs() {
       {"max_r_u", "largest r_u in the stage"},
       {"min_p_kpa", "smallest p′ in the stage, kPa"},
       {"gamma_sf_total", "semifluidized shear strain γ_sf summed over the stage's half-cycles"},
+  };
+  return columns;
+}
+
+const std::vector<io::ColumnDoc>& sweep_member_column_docs() {
+  static const std::vector<io::ColumnDoc> columns{
+      {"member", "member index, from 0 (first [sweep] key varying slowest)"},
+      {"folder", "the member's results folder, member-NN"},
+      {"model", "the member's material label (model, preset, switches)"},
+  };
+  return columns;
+}
+
+const std::vector<io::ColumnDoc>& sweep_status_column_docs() {
+  static const std::vector<io::ColumnDoc> columns{
+      {"status", "ok, failed, interrupted or not_run (a stopped sweep never started it)"},
+      {"error", "why the member failed; empty when ok"},
   };
   return columns;
 }
@@ -263,12 +281,14 @@ std::vector<SweepMember> run_sweep(io::CaseFile& base, const std::vector<SweepAx
   std::size_t stages = 0;
   for (const auto& c : cases) stages = std::max(stages, c.lab_case.test.stages.size());
   std::ostringstream csv;
-  csv << "member,folder,model";
+  const char* separator = "";
+  for (const auto& c : sweep_member_column_docs()) csv << std::exchange(separator, ",") << c.name;
   for (const auto& axis : axes) csv << ',' << csv_cell(axis.key);
   for (std::size_t k = 0; k < stages; ++k) {
     for (const auto& m : sweep_stage_column_docs()) csv << ",stage." << k << '.' << m.name;
   }
-  csv << ",status,error\n";
+  for (const auto& c : sweep_status_column_docs()) csv << ',' << c.name;
+  csv << '\n';
   for (std::size_t i = 0; i < members.size(); ++i) {
     const auto& member = members[i];
     csv << i << ',' << member.folder << ',' << csv_cell(member.model_label);

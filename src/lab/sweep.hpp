@@ -74,5 +74,9 @@ unsigned sweep_threads(unsigned requested);
 
 /// The columns of sweep.csv after the swept keys, per stage K (docs/results.md).
 const std::vector<io::ColumnDoc>& sweep_stage_column_docs();
+/// sweep.csv's columns before the swept keys (member, folder, model) and after the stages'
+/// metrics (status, error), as written.
+const std::vector<io::ColumnDoc>& sweep_member_column_docs();
+const std::vector<io::ColumnDoc>& sweep_status_column_docs();
 
 }  // namespace liquefy::lab

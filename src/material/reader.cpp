@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 namespace liquefy::material {
@@ -19,7 +20,12 @@ const std::map<std::string, std::string, std::less<>> kRenamedKeys{
     {"poisson", "poisson_ratio"},
     {"bulk_mpa", "bulk_modulus_mpa"},
     {"shear_mpa", "shear_modulus_mpa"},
+    {"e0", "void_ratio"},
 };
+
+/// Initial-state keys people put in [material]: the state is not a parameter of the model.
+const std::set<std::string, std::less<>> kStateKeys{"e0", "e", "void_ratio", "relative_density",
+                                                    "p0_kpa"};
 
 std::string join(const std::vector<std::string>& items) {
   std::string out;
@@ -55,9 +61,17 @@ void check_unknown_keys(const io::TableReader& table, const ModelDescription& mo
                                     model.name, join(owners)),
                         std::move(context));
     }
+    const auto renamed = kRenamedKeys.find(key);
+    if (kStateKeys.contains(key) &&
+        !contains(known, renamed != kRenamedKeys.end() ? renamed->second : key)) {
+      throw input_error(
+          fmt::format("'{}' is the initial state, not a material parameter: the lab reads "
+                      "void_ratio / relative_density / p0_kpa in [initial]",
+                      key),
+          std::move(context));
+    }
     std::string suggestion;
-    if (const auto renamed = kRenamedKeys.find(key);
-        renamed != kRenamedKeys.end() && contains(known, renamed->second)) {
+    if (renamed != kRenamedKeys.end() && contains(known, renamed->second)) {
       suggestion = renamed->second;
     } else {
       suggestion = io::closest_match(key, known);

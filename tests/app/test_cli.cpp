@@ -146,5 +146,61 @@ TEST(Executable, VerifyMissingPathIsInputError) {
   EXPECT_NE(r.err.find("/no/such/case.toml"), std::string::npos) << r.err;
 }
 
+// docs/results.md's column lists are `liquefy columns --markdown`, and every column the lab
+// writes is in them.
+TEST(ResultsDocs, CommittedColumnsMatchTheCode) {
+  const ProcessResult r = run_process({liquefy_executable().string(), "columns", "--markdown"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string doc = read_text(source_dir() / "docs" / "results.md");
+  EXPECT_NE(doc.find(r.out), std::string::npos)
+      << "docs/results.md is stale: regenerate its section \"Columns\" with `liquefy columns "
+         "--markdown`";
+  TempDir dir;
+  write_text(dir / "c.toml",
+             "command = \"lab\"\n[material]\nmodel = \"linear_elastic\"\nbulk_modulus_mpa = "
+             "100\nshear_modulus_mpa = 50\n[initial]\np0_kpa = 100\nvoid_ratio = 0.7\n"
+             "[[stage]]\ntype = \"triaxial\"\ntarget_axial_strain = 1e-4\nstrain_increment = "
+             "1e-5\n[sweep]\n\"initial.p0_kpa\" = [50, 100]\n");
+  const ProcessResult run =
+      run_process({liquefy_executable().string(), "lab", (dir / "c.toml").string(), "--out",
+                   (dir / "o").string(), "--quiet"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  for (const auto& csv : {dir / "o" / "member-00" / "results.csv", dir / "o" / "sweep.csv"}) {
+    const auto rows = read_csv(csv);
+    ASSERT_FALSE(rows.empty()) << csv;
+    for (std::string column : rows.front()) {
+      if (column == "initial.p0_kpa") column = "<key>";
+      if (column.rfind("stage.0.", 0) == 0) column = "stage.<k>." + column.substr(8);
+      EXPECT_NE(r.out.find("| `" + column + "` |"), std::string::npos) << csv << ": " << column;
+    }
+  }
+}
+
+// OpenMP threads wait passively unless the user chose otherwise (libgomp reads the policy
+// when it loads: `liquefy` sets it and runs itself again).
+TEST(ThreadPolicy, OpenMpWaitsPassivelyUnlessTheUserChoseOtherwise) {
+  TempDir dir;
+  write_text(dir / "c.toml",
+             "command = \"lab\"\n[material]\nmodel = \"linear_elastic\"\nbulk_modulus_mpa = "
+             "100\nshear_modulus_mpa = 50\n[initial]\np0_kpa = 100\nvoid_ratio = 0.7\n"
+             "[[stage]]\ntype = \"triaxial\"\ntarget_axial_strain = 1e-4\nstrain_increment = "
+             "1e-5\n");
+  const auto policy = [&](const std::vector<std::string>& env, const std::string& out) {
+    std::vector<std::string> argv{"/usr/bin/env", "-u", "OMP_WAIT_POLICY", "-u", "GOMP_SPINCOUNT"};
+    argv.insert(argv.end(), env.begin(), env.end());
+    for (const std::string& arg :
+         {liquefy_executable().string(), std::string("lab"), (dir / "c.toml").string(),
+          std::string("--out"), (dir / out).string(), std::string("--quiet")}) {
+      argv.push_back(arg);
+    }
+    const ProcessResult run = run_process(argv);
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    return read_json(dir / out / "run.json")["environment"]["OMP_WAIT_POLICY"];
+  };
+  EXPECT_EQ(policy({}, "default"), "passive");
+  EXPECT_EQ(policy({"OMP_WAIT_POLICY=active"}, "active"), "active");
+  EXPECT_TRUE(policy({"GOMP_SPINCOUNT=1000"}, "spincount").is_null());
+}
+
 }  // namespace
 }  // namespace liquefy::app::testing

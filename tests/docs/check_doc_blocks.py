@@ -9,17 +9,23 @@ docs cannot drift from the program. What each fence means (docs/cli.md, "Docs th
                    the repository's examples/ (and `liquefy` on PATH); the lines after one,
                    up to the next "$ ", are its expected stdout+stderr: "..." inside a line
                    matches any text, a line "..." any number of lines; the exit status must
-                   be 0 unless an expected line starts with "error:"
+                   be 0 unless an expected line starts with "error:" (then not 0), or the
+                   last expected line is "[exit N]" (then N)
   ```python        compiled
+  ```cpp           compiled (-fsyntax-only, C++20, against src/) when --cxx is given
+  ```sh            not run, but each `liquefy SUBCOMMAND ...` line must name a subcommand
+                   this build has (`liquefy SUBCOMMAND --help` exits 0)
   anything else    not run; but every examples/... path named in any block must exist
 
-Usage: check_doc_blocks.py --liquefy PATH --source DIR [FILE.md ...]
+Usage: check_doc_blocks.py --liquefy PATH --source DIR [--cxx COMPILER --include DIR]...
+                           [FILE.md ...]
 Exit 0 when every block passes; 1 with one line per failure otherwise.
 """
 
 import argparse
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -74,11 +80,14 @@ def output_matches(expected, actual):
 
 
 class Checker:
-    def __init__(self, liquefy, source):
+    def __init__(self, liquefy, source, cxx=None, includes=()):
         self.liquefy = Path(liquefy).resolve()
         self.source = Path(source).resolve()
+        self.cxx, self.includes = cxx, list(includes)
         self.failures = []
-        self.counts = {"toml": 0, "case": 0, "console": 0, "python": 0, "paths": 0}
+        self.counts = {"toml": 0, "case": 0, "console": 0, "python": 0, "cpp": 0,
+                       "subcommands": 0, "paths": 0}
+        self.subcommands = {}
         self.scratch = Path(tempfile.mkdtemp(prefix="liquefy-doc-blocks-"))
         bin_dir = self.scratch / "bin"
         bin_dir.mkdir()
@@ -140,11 +149,17 @@ class Checker:
             self.counts["console"] += 1
             while expected and not expected[-1].strip():
                 expected.pop()
-            r = subprocess.run(["bash", "-c", command + " 2>&1"], cwd=work, env=self.env,
+            exit_line = re.fullmatch(r"\[exit (\d+)\]", expected[-1].strip()) if expected else None
+            if exit_line:
+                expected.pop()
+            r = subprocess.run(["bash", "-c", "(" + command + ") 2>&1"], cwd=work, env=self.env,
                                capture_output=True, text=True, timeout=600)
             actual = r.stdout.splitlines()
             wants_error = any(l.startswith("error:") for l in expected)
-            if (r.returncode != 0) != wants_error:
+            if exit_line and r.returncode != int(exit_line.group(1)):
+                self.fail(block, f"`{command}` exited {r.returncode}, not {exit_line.group(1)}: "
+                          f"{r.stdout.strip()[:400]}")
+            elif not exit_line and (r.returncode != 0) != wants_error:
                 self.fail(block, f"`{command}` exited {r.returncode}"
                           f"{' (an error was expected)' if wants_error else ''}: "
                           f"{r.stdout.strip()[:400]}")
@@ -159,6 +174,34 @@ class Checker:
         except SyntaxError as e:
             self.fail(block, f"does not compile: {e}")
 
+    def check_cpp(self, block):
+        if not self.cxx:
+            return
+        self.counts["cpp"] += 1
+        source = self.scratch / f"block-{self.counts['cpp']}.cpp"
+        source.write_text(block.text)
+        args = [self.cxx, "-std=c++20", "-fsyntax-only", "-fopenmp", str(source)]
+        for include in self.includes:
+            args += ["-I", include]
+        r = subprocess.run(args, capture_output=True, text=True, timeout=300)
+        if r.returncode != 0:
+            self.fail(block, "does not compile:\n    " + "\n    ".join(
+                r.stderr.strip().splitlines()[:20]))
+
+    def check_sh(self, block):
+        for line in block.text.splitlines():
+            words = line.split()
+            if len(words) < 2 or words[0] != "liquefy" or words[1].startswith("-"):
+                continue
+            sub = words[1]
+            if sub not in self.subcommands:
+                self.counts["subcommands"] += 1
+                r = subprocess.run([str(self.liquefy), sub, "--help"], env=self.env,
+                                   capture_output=True, text=True, timeout=60)
+                self.subcommands[sub] = r.returncode == 0
+            if not self.subcommands[sub]:
+                self.fail(block, f"`liquefy {sub}` is not a subcommand of this build")
+
     def check_file(self, path):
         for block in blocks(path):
             self.check_paths(block)
@@ -168,6 +211,10 @@ class Checker:
                 self.check_console(block)
             elif block.lang == "python":
                 self.check_python(block)
+            elif block.lang == "cpp":
+                self.check_cpp(block)
+            elif block.lang == "sh":
+                self.check_sh(block)
 
 
 def default_files(source):
@@ -179,9 +226,12 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--liquefy", required=True)
     parser.add_argument("--source", required=True)
+    parser.add_argument("--cxx", help="C++ compiler for the ```cpp blocks")
+    parser.add_argument("--include", action="append", default=[],
+                        help="include folder for the ```cpp blocks (repeatable)")
     parser.add_argument("files", nargs="*")
     args = parser.parse_args(argv)
-    checker = Checker(args.liquefy, args.source)
+    checker = Checker(args.liquefy, args.source, args.cxx, args.include)
     source = Path(args.source).resolve()
     files = [Path(f) for f in args.files] or default_files(source)
     for f in files:
@@ -189,7 +239,8 @@ def main(argv=None):
     c = checker.counts
     print(f"{len(files)} files: {c['toml']} TOML blocks ({c['case']} cases run), "
           f"{c['console']} console commands, {c['python']} Python blocks, "
-          f"{c['paths']} example paths")
+          f"{c['cpp']} C++ blocks, {c['subcommands']} subcommands, {c['paths']} example paths")
+    shutil.rmtree(checker.scratch, ignore_errors=True)
     for failure in checker.failures:
         print(f"FAIL {failure}")
     return 1 if checker.failures else 0
