@@ -8,10 +8,13 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app/command.hpp"
 #include "app/runner.hpp"
+#include "continuum/recorders.hpp"
+#include "dem/run.hpp"
 #include "io/csv.hpp"
 #include "lab/output.hpp"
 #include "lab/sweep.hpp"
@@ -32,6 +35,18 @@ std::vector<ResultFile> result_files() {
     sweep.push_back({"stage.<k>." + c.name, c.description});
   }
   for (const auto& c : lab::sweep_status_column_docs()) sweep.push_back(c);
+  // history.csv: time and stage, then each recorder's columns under its name.
+  std::vector<io::ColumnDoc> history{{"time_s", "model time, s"},
+                                     {"stage", "stage index (0 = first [[stage]])"}};
+  const std::pair<continuum::RecorderKind, const char*> kinds[] = {
+      {continuum::RecorderKind::node, "node"},
+      {continuum::RecorderKind::zone, "zone"},
+      {continuum::RecorderKind::group, "group"}};
+  for (const auto& [kind, name] : kinds) {
+    for (const auto& c : continuum::recorder_column_docs(kind)) {
+      history.push_back({fmt::format("<{} recorder>.{}", name, c.name), c.description});
+    }
+  }
   return {
       {"lab: `results.csv`",
        "One row per recorded step (every step, or every n-th with `[output] every = n`; "
@@ -41,6 +56,15 @@ std::vector<ResultFile> result_files() {
        "One row per member, in member order; a member that did not complete has empty "
        "metric cells. `<k>` runs over the stages.",
        sweep},
+      {"dem: `dem.csv`",
+       "One row per record of the DEM run (every `record_interval_s` of simulated time).",
+       dem::series_column_docs()},
+      {"dem: `half_cycles.csv`", "One row per completed half-cycle of the cyclic stage.",
+       dem::half_cycle_column_docs()},
+      {"continuum: `history.csv`",
+       "One row per recorded time; each `[[recorder]]` adds its kind's columns under its "
+       "name (`<name>.<column>`), then its state variables.",
+       history},
   };
 }
 
