@@ -268,11 +268,13 @@ SlopeRunResult run_continuum_case(const io::CaseFile& file, io::TableReader& roo
   const int workers = std::min(threads, static_cast<int>(members.size()));
   const int threads_each = std::max(1, threads / workers);
   if (!quiet) {
-    std::printf(
-        "study: %zu variants (%s), %d at a time with %d thread%s each\n", members.size(),
-        fmt::format("{}", fmt::join(variants | std::views::transform(&VariantSpec::name), ", "))
-            .c_str(),
-        workers, threads_each, threads_each == 1 ? "" : "s");
+    // A loop, not views::transform: clang-14 (the fuzz preset) cannot use libstdc++ 12's
+    // ranges.
+    std::vector<std::string> names;
+    for (const auto& variant : variants) names.push_back(variant.name);
+    std::printf("study: %zu variants (%s), %d at a time with %d thread%s each\n", members.size(),
+                fmt::format("{}", fmt::join(names, ", ")).c_str(), workers, threads_each,
+                threads_each == 1 ? "" : "s");
   }
   std::vector<std::atomic<double>> fraction(members.size());
   for (auto& f : fraction) f.store(0.0);
