@@ -21,8 +21,12 @@ constexpr double kSigmaV = 102e3;
 constexpr double kIncrement = 1e-5;
 constexpr int kCycles = 3;
 
-material::MaterialModel ottawa() { return material::sanisand_from_table("ottawa-f65", {}, {.sf = true}); }
-Sym3 k0_stress() { return tensor::from_components(51e3, 51e3, kSigmaV, 0, 0, 0); }
+material::MaterialModel ottawa() {
+  return material::sanisand_from_table("ottawa-f65", {}, {.sf = true});
+}
+Sym3 k0_stress() {
+  return tensor::from_components(51e3, 51e3, kSigmaV, 0, 0, 0);
+}
 
 lab::LabTest dss_test() {
   lab::Stage stage;

@@ -48,8 +48,9 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (argv[i][0] != '-') rounds = std::max(1, std::atoi(argv[i]));
   }
-  const bench::Workload& w = bench::benchmark_workloads()[5].history();  // CyclicDSS_OttawaReference
-  const IntegrationOptions options{};  // the library's defaults, as liquefy.Material's
+  const bench::Workload& w =
+      bench::benchmark_workloads()[5].history();  // CyclicDSS_OttawaReference
+  const IntegrationOptions options{};             // the library's defaults, as liquefy.Material's
   const auto n = w.increments.size();
 
   py::scoped_interpreter interpreter;

@@ -64,7 +64,8 @@ const Registrar registrar{FreeCommand{
                 request.cases = default_examples();
               } else {
                 for (const std::string& p : options->paths) {
-                  for (fs::path& file : expand_case_paths(p)) request.cases.push_back(std::move(file));
+                  for (fs::path& file : expand_case_paths(p))
+                    request.cases.push_back(std::move(file));
                 }
               }
               exit_code = verify_cases(request, std::cout, std::cerr).exit_code;

@@ -61,14 +61,15 @@ void Grid::validate() const {
     // Each of the four corner triangles belongs to one of the two overlays; a non-positive
     // one means an inverted, degenerate or non-convex zone.
     for (int k = 0; k < 4; ++k) {
-      const double a =
-          signed_area(nodes[c[k]], nodes[c[(k + 1) % 4]], nodes[c[(k + 2) % 4]]);
+      const double a = signed_area(nodes[c[k]], nodes[c[(k + 1) % 4]], nodes[c[(k + 2) % 4]]);
       if (!(a > 1e-12 * box) || !(box > 0.0)) {
         throw input_error(
             fmt::format("zone {} is inverted or degenerate (corner triangle area {:.3g} m² at "
                         "node {}, nodes must be counter-clockwise)",
                         z, a, c[(k + 1) % 4]),
-            {.key = "mesh", .value = fmt::format("zone {}", z), .allowed = "convex, counter-clockwise quads"});
+            {.key = "mesh",
+             .value = fmt::format("zone {}", z),
+             .allowed = "convex, counter-clockwise quads"});
       }
     }
   }
@@ -148,25 +149,30 @@ void Grid::add_node_group_in_box(const std::string& name, Point2 lo, Point2 hi) 
 
 Grid layered_mesh(const LayeredMeshSpec& spec) {
   if (!(spec.x_max > spec.x_min)) {
-    throw input_error("mesh x_max must exceed x_min",
-                      {.key = "mesh.x_max", .value = fmt::format("{}", spec.x_max),
-                       .allowed = fmt::format("> {}", spec.x_min)});
+    throw input_error("mesh x_max must exceed x_min", {.key = "mesh.x_max",
+                                                       .value = fmt::format("{}", spec.x_max),
+                                                       .allowed = fmt::format("> {}", spec.x_min)});
   }
   if (spec.zones_wide < 1) {
-    throw input_error("mesh needs at least one zone across",
-                      {.key = "mesh.zones_wide", .value = std::to_string(spec.zones_wide), .allowed = ">= 1"});
+    throw input_error(
+        "mesh needs at least one zone across",
+        {.key = "mesh.zones_wide", .value = std::to_string(spec.zones_wide), .allowed = ">= 1"});
   }
-  if (spec.layers.empty()) throw input_error("mesh needs at least one layer", {.key = "mesh.layer"});
+  if (spec.layers.empty())
+    throw input_error("mesh needs at least one layer", {.key = "mesh.layer"});
   const int nx = spec.zones_wide;
   const int columns = nx + 1;
   int rows = 1;
   for (const MeshLayer& layer : spec.layers) {
     if (layer.zones_high < 1) {
       throw input_error(fmt::format("layer '{}' needs at least one zone in height", layer.name),
-                        {.key = "mesh.layer.zones_high", .value = std::to_string(layer.zones_high), .allowed = ">= 1"});
+                        {.key = "mesh.layer.zones_high",
+                         .value = std::to_string(layer.zones_high),
+                         .allowed = ">= 1"});
     }
     if (layer.top.vertices.empty()) {
-      throw input_error(fmt::format("layer '{}' has no top polyline", layer.name), {.key = "mesh.layer.top"});
+      throw input_error(fmt::format("layer '{}' has no top polyline", layer.name),
+                        {.key = "mesh.layer.top"});
     }
     rows += layer.zones_high;
   }
@@ -188,10 +194,13 @@ Grid layered_mesh(const LayeredMeshSpec& spec) {
         throw input_error(
             fmt::format("layer '{}' top z = {} at x = {} is not above the layer below (z = {})",
                         layer.name, top, x, below),
-            {.key = "mesh.layer.top", .value = fmt::format("{}", top), .allowed = fmt::format("> {}", below)});
+            {.key = "mesh.layer.top",
+             .value = fmt::format("{}", top),
+             .allowed = fmt::format("> {}", below)});
       }
       for (int k = 1; k <= layer.zones_high; ++k) {
-        grid.nodes[static_cast<std::size_t>((row + k) * columns + i)] = {x, below + (top - below) * k / layer.zones_high};
+        grid.nodes[static_cast<std::size_t>((row + k) * columns + i)] = {
+            x, below + (top - below) * k / layer.zones_high};
       }
       row += layer.zones_high;
       below = top;

@@ -19,12 +19,14 @@ QuadGeometry quad_geometry(const std::array<Point2, 4>& p) {
     for (int k = 0; k < 3; ++k) g.corner_area[c[k]] += 0.5 * g.triangle_area[t] / 3.0;
   }
   g.area = g.triangle_area[0] + g.triangle_area[1];
-  g.max_diagonal = std::max(std::hypot(p[2].x - p[0].x, p[2].z - p[0].z), std::hypot(p[3].x - p[1].x, p[3].z - p[1].z));
+  g.max_diagonal = std::max(std::hypot(p[2].x - p[0].x, p[2].z - p[0].z),
+                            std::hypot(p[3].x - p[1].x, p[3].z - p[1].z));
   return g;
 }
 
-void mixed_strain_increments(const QuadGeometry& g, const std::array<std::array<double, 2>, 4>& v, double dt,
-                             std::array<InPlane, 4>& strain, std::array<double, 4>& volumetric) {
+void mixed_strain_increments(const QuadGeometry& g, const std::array<std::array<double, 2>, 4>& v,
+                             double dt, std::array<InPlane, 4>& strain,
+                             std::array<double, 4>& volumetric) {
   for (int t = 0; t < 4; ++t) {
     const auto& c = kTriangleCorners[t];
     double dvx_dx = 0, dvx_dz = 0, dvz_dx = 0, dvz_dz = 0;

@@ -16,7 +16,8 @@
 namespace liquefy::continuum {
 
 /// Triangles 0 and 1 form overlay A, 2 and 3 overlay B.
-inline constexpr std::array<std::array<int, 3>, 4> kTriangleCorners{{{0, 1, 2}, {0, 2, 3}, {0, 1, 3}, {1, 2, 3}}};
+inline constexpr std::array<std::array<int, 3>, 4> kTriangleCorners{
+    {{0, 1, 2}, {0, 2, 3}, {0, 1, 3}, {1, 2, 3}}};
 
 /// In-plane tensor components of a plane-strain quantity (xx, zz, xz), tension positive.
 struct InPlane {
@@ -39,8 +40,9 @@ QuadGeometry quad_geometry(const std::array<Point2, 4>& corners);
 
 /// Strain increments (tension positive) of the four triangles from corner velocities and Δt,
 /// with the overlay-averaged volumetric part. `volumetric[t]` receives the overlay mean.
-void mixed_strain_increments(const QuadGeometry& geometry, const std::array<std::array<double, 2>, 4>& velocity,
-                             double dt, std::array<InPlane, 4>& strain, std::array<double, 4>& volumetric);
+void mixed_strain_increments(const QuadGeometry& geometry,
+                             const std::array<std::array<double, 2>, 4>& velocity, double dt,
+                             std::array<InPlane, 4>& strain, std::array<double, 4>& volumetric);
 
 /// Corner forces (x, z) that the zone exerts on its nodes from the triangle stresses
 /// (tension positive, in-plane components), each overlay weighted 1/2: f = −½ Σ A_t σ_t ∇N.

@@ -42,7 +42,9 @@ Error Error::with_context(const ErrorContext& outer) const {
   return {kind_, message_, merged};
 }
 
-int exit_code(ErrorKind kind) { return kind == ErrorKind::input ? 2 : 1; }
+int exit_code(ErrorKind kind) {
+  return kind == ErrorKind::input ? 2 : 1;
+}
 
 std::string describe_range(double min, double max, bool min_open, bool max_open) {
   const bool has_min = std::isfinite(min);

@@ -27,7 +27,9 @@ Progress::Progress(std::string label, double total, std::string unit, ProgressOp
                                            : isatty(fileno(options_.stream)) == 1;
 }
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+  finish();
+}
 
 double Progress::elapsed() const {
   return std::chrono::duration<double>(Clock::now() - start_).count();

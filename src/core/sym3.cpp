@@ -36,7 +36,9 @@ Voigt6 to_voigt_stress(const Sym3& a) {
   return v;
 }
 
-Sym3 from_voigt_stress(const Voigt6& v) { return from_components(v(0), v(1), v(2), v(3), v(4), v(5)); }
+Sym3 from_voigt_stress(const Voigt6& v) {
+  return from_components(v(0), v(1), v(2), v(3), v(4), v(5));
+}
 
 Voigt6 to_voigt_engineering_strain(const Sym3& strain) {
   Voigt6 v;

@@ -20,28 +20,46 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 
 namespace tensor {
 
-inline Sym3 identity() { return Sym3::Identity(); }
-inline Sym3 zero() { return Sym3::Zero(); }
+inline Sym3 identity() {
+  return Sym3::Identity();
+}
+inline Sym3 zero() {
+  return Sym3::Zero();
+}
 
 /// Mean value p = tr(a)/3.
-inline double mean(const Sym3& a) { return a.trace() / 3.0; }
+inline double mean(const Sym3& a) {
+  return a.trace() / 3.0;
+}
 /// Deviatoric part a - (tr a / 3) I.
-inline Sym3 deviator(const Sym3& a) { return a - mean(a) * Sym3::Identity(); }
+inline Sym3 deviator(const Sym3& a) {
+  return a - mean(a) * Sym3::Identity();
+}
 /// Double contraction a : b = a_ij b_ij.
-inline double contract(const Sym3& a, const Sym3& b) { return a.cwiseProduct(b).sum(); }
+inline double contract(const Sym3& a, const Sym3& b) {
+  return a.cwiseProduct(b).sum();
+}
 /// Euclidean (Frobenius) norm |a| = sqrt(a : a).
-inline double norm(const Sym3& a) { return std::sqrt(contract(a, a)); }
+inline double norm(const Sym3& a) {
+  return std::sqrt(contract(a, a));
+}
 /// Matrix square a·a (symmetric for symmetric a).
-inline Sym3 square(const Sym3& a) { return a * a; }
+inline Sym3 square(const Sym3& a) {
+  return a * a;
+}
 /// J2 = (1/2) s : s.
 inline double j2(const Sym3& a) {
   const Sym3 s = deviator(a);
   return 0.5 * contract(s, s);
 }
 /// J3 = det(s) = (1/3) tr(s³).
-inline double j3(const Sym3& a) { return deviator(a).determinant(); }
+inline double j3(const Sym3& a) {
+  return deviator(a).determinant();
+}
 /// von Mises equivalent q = sqrt(3 J2) (= |σ_zz − σ_xx| in axisymmetric triaxial states).
-inline double von_mises(const Sym3& a) { return std::sqrt(3.0 * j2(a)); }
+inline double von_mises(const Sym3& a) {
+  return std::sqrt(3.0 * j2(a));
+}
 
 /// cos 3θ of a unit deviatoric tensor n: sqrt(6) tr(n³), clipped to [−1, 1].
 double cos3theta_of_unit_deviator(const Sym3& n);
@@ -60,7 +78,9 @@ Voigt6 to_voigt_engineering_strain(const Sym3& strain);
 Sym3 from_voigt_engineering_strain(const Voigt6& v);
 
 /// Symmetric part (a + aᵀ)/2, to remove round-off asymmetry from products like R a Rᵀ.
-inline Sym3 symmetrize(const Sym3& a) { return 0.5 * (a + a.transpose()); }
+inline Sym3 symmetrize(const Sym3& a) {
+  return 0.5 * (a + a.transpose());
+}
 
 /// No entry is NaN or infinite: the sum of the entries is then finite (a NaN or an infinity in
 /// any entry propagates into it), unless finite entries near the largest double overflow it,

@@ -27,7 +27,8 @@ struct CheckpointExtras {
 static_assert(std::is_trivially_copyable_v<CheckpointExtras>);
 
 /// Writes atomically (temporary file + rename).
-void save_checkpoint(const std::filesystem::path& path, const Simulation& sim, const CheckpointExtras& extras);
+void save_checkpoint(const std::filesystem::path& path, const Simulation& sim,
+                     const CheckpointExtras& extras);
 /// Replaces the whole dynamic state of `sim`; input errors for a missing, foreign,
 /// truncated or corrupted file.
 void load_checkpoint(const std::filesystem::path& path, Simulation& sim, CheckpointExtras& extras);

@@ -6,7 +6,9 @@
 
 namespace liquefy::dem {
 namespace {
-Vec3 to_eigen(const V3& v) { return {v.x, v.y, v.z}; }
+Vec3 to_eigen(const V3& v) {
+  return {v.x, v.y, v.z};
+}
 }  // namespace
 
 VtkSeries::VtkSeries(std::filesystem::path directory)

@@ -1,9 +1,9 @@
 #include "lab/control.hpp"
 
+#include <fmt/format.h>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "material/linear_elastic.hpp"
@@ -74,7 +74,8 @@ const char* component_name(int component) {
 
 Condition strain_component(int component, double increment) {
   check_component(component);
-  return {On::strain, unit(component), increment, fmt::format("strain {}", component_name(component))};
+  return {On::strain, unit(component), increment,
+          fmt::format("strain {}", component_name(component))};
 }
 
 Condition stress_component(int component, double increment_pa) {
@@ -103,7 +104,8 @@ Condition deviatoric_stress_held(int component) {
   Voigt6 row = Voigt6::Zero();
   row.head<3>().setConstant(-1.0 / 3.0);
   row(component) += 1.0;
-  return {On::stress, row, 0.0, fmt::format("deviatoric stress {} held", component_name(component))};
+  return {On::stress, row, 0.0,
+          fmt::format("deviatoric stress {} held", component_name(component))};
 }
 
 StepControl::StepControl(std::vector<Condition> conditions) : conditions_(std::move(conditions)) {
@@ -120,7 +122,8 @@ StepControl::StepControl(std::vector<Condition> conditions) : conditions_(std::m
     Eigen::Index index = 0;
     if ((condition.row.array() != 0.0).count() == 1) {
       condition.row.cwiseAbs().maxCoeff(&index);
-      ++(condition.on == On::strain ? unit_on_strain : unit_on_stress)[static_cast<std::size_t>(index)];
+      ++(condition.on == On::strain ? unit_on_strain
+                                    : unit_on_stress)[static_cast<std::size_t>(index)];
     }
   }
   for (std::size_t i = 0; i < 6; ++i) {
@@ -130,7 +133,8 @@ StepControl::StepControl(std::vector<Condition> conditions) : conditions_(std::m
           fmt::format("component {} is controlled twice (strain and stress, or the same control "
                       "twice); each component is either strain- or stress-controlled",
                       component_name(component)),
-          {.key = fmt::format("controls.{}", component_name(component)), .value = labels(conditions_),
+          {.key = fmt::format("controls.{}", component_name(component)),
+           .value = labels(conditions_),
            .allowed = "one control per component"});
     }
   }
@@ -143,8 +147,7 @@ StepControl::StepControl(std::vector<Condition> conditions) : conditions_(std::m
         "the controls contradict each other or leave a component undetermined (for example a "
         "component both strain- and stress-controlled, or an undrained stage with every normal "
         "stress prescribed)",
-        {.key = "controls", .value = labels(conditions_),
-         .allowed = "six independent conditions"});
+        {.key = "controls", .value = labels(conditions_), .allowed = "six independent conditions"});
   }
   Mat6 strain_rows = Mat6::Zero();
   Voigt6 targets = Voigt6::Zero();
@@ -215,7 +218,8 @@ StepSolution solve_step(const material::MaterialModel& model, const material::Ma
       options.relative_tolerance * std::max(std::abs(p_start), 1e3) + options.absolute_tolerance;
   double strain_scale = 0.0;
   for (const auto& condition : conditions) {
-    if (condition.on == On::strain) strain_scale = std::max(strain_scale, std::abs(condition.target));
+    if (condition.on == On::strain)
+      strain_scale = std::max(strain_scale, std::abs(condition.target));
   }
   // Strain rows are linear: after one correction they hold to round-off of the increment.
   auto strain_tolerance = [&](const Voigt6& strain) {
@@ -230,7 +234,9 @@ StepSolution solve_step(const material::MaterialModel& model, const material::Ma
   auto evaluate = [&](const Voigt6& strain, bool tangent) {
     Evaluation e{material::update(model, start, tensor::from_voigt_engineering_strain(strain),
                                   tangent ? with_tangent : without_tangent),
-                 {}, 0.0, 0.0};
+                 {},
+                 0.0,
+                 0.0};
     ++solution.iterations;
     const Voigt6 stress_increment =
         tensor::to_voigt_stress(material::stress(e.update.state)) - start_stress;
@@ -269,7 +275,8 @@ StepSolution solve_step(const material::MaterialModel& model, const material::Ma
       solution.failure = "the material update failed";
       break;
     }
-    if (current.stress_violation <= stress_tolerance && current.strain_violation <= strain_tolerance(strain)) {
+    if (current.stress_violation <= stress_tolerance &&
+        current.strain_violation <= strain_tolerance(strain)) {
       solution.converged = true;
       break;
     }
@@ -283,8 +290,8 @@ StepSolution solve_step(const material::MaterialModel& model, const material::Ma
       for (int j = 0; j < 6; ++j) {
         Voigt6 perturbed = strain;
         perturbed(j) += h;
-        auto probe = material::update(model, start, tensor::from_voigt_engineering_strain(perturbed),
-                                      without_tangent);
+        auto probe = material::update(
+            model, start, tensor::from_voigt_engineering_strain(perturbed), without_tangent);
         ++solution.iterations;
         stiffness.col(j) = (tensor::to_voigt_stress(material::stress(probe.state)) - base) / h;
       }

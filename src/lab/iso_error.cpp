@@ -24,7 +24,8 @@ std::vector<IsoErrorPoint> iso_error_map(const material::MaterialModel& model,
       IsoErrorPoint point;
       point.d_eps_a = options.max_strain * (-1.0 + 2.0 * i / (n - 1));
       point.d_eps_r = options.max_strain * (-1.0 + 2.0 * j / (n - 1));
-      const Sym3 increment = tensor::from_components(point.d_eps_r, point.d_eps_r, point.d_eps_a, 0, 0, 0);
+      const Sym3 increment =
+          tensor::from_components(point.d_eps_r, point.d_eps_r, point.d_eps_a, 0, 0, 0);
       const double size = std::max(std::abs(point.d_eps_a), std::abs(point.d_eps_r));
       if (size == 0.0) {
         map.push_back(point);
@@ -32,7 +33,8 @@ std::vector<IsoErrorPoint> iso_error_map(const material::MaterialModel& model,
       }
       const auto tested_result = material::update(model, start, increment, trial);
       point.substeps = tested_result.info.substeps;
-      const int pieces = std::max(1, static_cast<int>(std::ceil(size / options.reference_increment)));
+      const int pieces =
+          std::max(1, static_cast<int>(std::ceil(size / options.reference_increment)));
       material::MaterialState state = start;
       bool failed = tested_result.info.status == material::Status::failed;
       for (int k = 0; k < pieces && !failed; ++k) {
@@ -43,7 +45,8 @@ std::vector<IsoErrorPoint> iso_error_map(const material::MaterialModel& model,
       point.failed = failed;
       const Sym3 exact = material::stress(state);
       const Sym3 difference = material::stress(tested_result.state) - exact;
-      point.error = std::sqrt(tensor::contract(difference, difference) / tensor::contract(exact, exact));
+      point.error =
+          std::sqrt(tensor::contract(difference, difference) / tensor::contract(exact, exact));
       map.push_back(point);
     }
   }

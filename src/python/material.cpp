@@ -1,11 +1,11 @@
 // liquefy.Material: a material as a value (immutable parameters, copyable states, a pure update),
 // read from keyword arguments through the case files' own [material]/[integration] reader.
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 #include <toml++/toml.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <limits>
@@ -29,7 +29,7 @@ struct Material {
   material::IntegrationOptions options;
   std::string label;
   std::vector<std::string> warnings;
-  std::string case_text;  ///< [material] and [integration] as read (for repr and pickling)
+  std::string case_text;        ///< [material] and [integration] as read (for repr and pickling)
   material::MaterialSpec spec;  ///< the front door's record: every parameter as used
 };
 
@@ -204,9 +204,9 @@ void bind_material(py::module_& m) {
           "model", [](const Material& mat) { return std::string(material::model_name(mat.model)); })
       .def_property_readonly("parameters", &parameter_list)
       .def_property_readonly("settings", &settings_of)
-      .def_property_readonly("record", [](const Material& mat) {
-        return from_json(material::material_json(mat.spec).dump());
-      })
+      .def_property_readonly(
+          "record",
+          [](const Material& mat) { return from_json(material::material_json(mat.spec).dump()); })
       .def_property_readonly(
           "state_variable_names",
           [](const Material& mat) {

@@ -15,7 +15,8 @@ namespace {
 constexpr double kNearlyZeroFriction = 0.01;
 
 /// Half model (symmetry at x = 0) of a footing of half-width 1 m; returns q(settlement).
-std::vector<std::pair<double, double>> footing_curve(int zones_per_metre, double velocity, long steps) {
+std::vector<std::pair<double, double>> footing_curve(int zones_per_metre, double velocity,
+                                                     long steps) {
   LayeredMeshSpec spec{.x_min = 0, .x_max = 4, .zones_wide = 4 * zones_per_metre, .z_base = 0};
   spec.layers.push_back({"clay", Polyline{{{0.0, 2.0}}}, 2 * zones_per_metre});
   Grid grid = layered_mesh(spec);
@@ -25,7 +26,8 @@ std::vector<std::pair<double, double>> footing_curve(int zones_per_metre, double
   // hourglass modes that the footing's concentrated load excites unresisted.
   model.set_zone_state(ZoneStateMode::triangles);
   const double c = 100e3;
-  model.set_material("all", material::MohrCoulombParams::make(200e6, 100e6, kNearlyZeroFriction, 0.0, c), 0.6);
+  model.set_material(
+      "all", material::MohrCoulombParams::make(200e6, 100e6, kNearlyZeroFriction, 0.0, c), 0.6);
   model.set_density("all", 2000);
   model.set_gravity(0.0);
   model.fix("base", Axis::x);
@@ -33,7 +35,8 @@ std::vector<std::pair<double, double>> footing_curve(int zones_per_metre, double
   model.fix("left", Axis::x);
   model.fix("right", Axis::x);
   // Static mode runs with Δt = 1, so the history value is the settlement per step.
-  model.prescribe_velocity("footing", Axis::z, std::make_shared<TimeSeries>(TimeSeries{{0, 1}, {-velocity, -velocity}}));
+  model.prescribe_velocity(
+      "footing", Axis::z, std::make_shared<TimeSeries>(TimeSeries{{0, 1}, {-velocity, -velocity}}));
   std::vector<std::pair<double, double>> curve;
   const auto& footing = model.grid().node_group("footing");
   for (long block = 0; block < steps / 500; ++block) {

@@ -15,7 +15,9 @@ TEST(Kernel, UniformStrainRateIsReproducedExactly) {
   // v = L x with a general velocity gradient L: every triangle sees the same strain.
   const double l11 = 1e-3, l12 = -4e-4, l21 = 7e-4, l22 = -2e-4;
   std::array<std::array<double, 2>, 4> v;
-  for (int k = 0; k < 4; ++k) v[k] = {l11 * kSkewQuad[k].x + l12 * kSkewQuad[k].z, l21 * kSkewQuad[k].x + l22 * kSkewQuad[k].z};
+  for (int k = 0; k < 4; ++k)
+    v[k] = {l11 * kSkewQuad[k].x + l12 * kSkewQuad[k].z,
+            l21 * kSkewQuad[k].x + l22 * kSkewQuad[k].z};
   std::array<InPlane, 4> strain;
   std::array<double, 4> vol;
   mixed_strain_increments(g, v, 0.5, strain, vol);

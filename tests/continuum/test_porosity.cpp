@@ -33,7 +33,7 @@ double undrained_pressure(bool porosity_update, double& volumetric_strain) {
   model.enable_fluid({.water_bulk_modulus = kWater});
   model.set_flow(false);
   model.set_porosity_update(porosity_update);
-  model.run_dynamic(1.0, {.local_damping = 0.8});  // 1 % at 0.01 m/s over 1 m
+  model.run_dynamic(1.0, {.local_damping = 0.8});   // 1 % at 0.01 m/s over 1 m
   volumetric_strain = -model.volumetric_strain(0);  // tension positive here
   return model.pore_pressure(0);
 }

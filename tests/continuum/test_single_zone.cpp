@@ -29,8 +29,8 @@ struct Comparison {
 /// (dv_x/dx, dv_x/dz, dv_z/dx, dv_z/dz) scaled by a history sign; compares the zone stress
 /// with the facade integration of the same increments until `steps` steps.
 Comparison compare(const material::MaterialModel& model, const Sym3& stress0, double e0,
-                   std::array<double, 4> gradient, const std::function<double(double)>& sign, int steps,
-                   double strain_per_step, int compare_until_step) {
+                   std::array<double, 4> gradient, const std::function<double(double)>& sign,
+                   int steps, double strain_per_step, int compare_until_step) {
   LayeredMeshSpec spec{.x_min = 0, .x_max = 1, .zones_wide = 1, .z_base = 0};
   spec.layers.push_back({"soil", Polyline{{{0.0, 1.0}}}, 1});
   Grid grid = layered_mesh(spec);
@@ -89,15 +89,19 @@ material::MaterialModel ottawa(bool sf) {
 
 TEST(SingleZone, ConstantVolumeSimpleShearMatchesElement) {
   const Sym3 s0 = 100e3 * Sym3::Identity();
-  const auto r = compare(ottawa(false), s0, 0.607, {0, 1, 0, 0}, [](double) { return 1.0; }, 600, 2e-5, 600);
-  EXPECT_LT(r.max_error, kIdentical * r.max_stress) << "max error " << r.max_error << " Pa of " << r.max_stress;
+  const auto r = compare(
+      ottawa(false), s0, 0.607, {0, 1, 0, 0}, [](double) { return 1.0; }, 600, 2e-5, 600);
+  EXPECT_LT(r.max_error, kIdentical * r.max_stress)
+      << "max error " << r.max_error << " Pa of " << r.max_stress;
 }
 
 TEST(SingleZone, PlaneStrainCompressionAtConstantVolumeMatchesElement) {
   Sym3 s0 = 100e3 * Sym3::Identity();
   s0(0, 0) = s0(1, 1) = 50e3;  // K0-like start
-  const auto r = compare(ottawa(false), s0, 0.607, {1, 0, 0, -1}, [](double) { return 1.0; }, 500, 2e-5, 500);
-  EXPECT_LT(r.max_error, kIdentical * r.max_stress) << "max error " << r.max_error << " Pa of " << r.max_stress;
+  const auto r = compare(
+      ottawa(false), s0, 0.607, {1, 0, 0, -1}, [](double) { return 1.0; }, 500, 2e-5, 500);
+  EXPECT_LT(r.max_error, kIdentical * r.max_stress)
+      << "max error " << r.max_error << " Pa of " << r.max_stress;
 }
 
 TEST(SingleZone, UndrainedCyclicShearSfMatchesElementToFirstReversalAndAfter) {
@@ -110,7 +114,8 @@ TEST(SingleZone, UndrainedCyclicShearSfMatchesElementToFirstReversalAndAfter) {
     return (f < 0.25 || f >= 0.75) ? 1.0 : -1.0;
   };
   const int steps = 1500;
-  const auto first = compare(ottawa(true), s0, 0.607, {0, 1, 0, 0}, triangle, steps, 2e-5, steps / 6);
+  const auto first =
+      compare(ottawa(true), s0, 0.607, {0, 1, 0, 0}, triangle, steps, 2e-5, steps / 6);
   EXPECT_LT(first.max_error, kIdentical * first.max_stress) << first.max_error;
   const auto whole = compare(ottawa(true), s0, 0.607, {0, 1, 0, 0}, triangle, steps, 2e-5, steps);
   EXPECT_LT(whole.max_error, kIdentical * whole.max_stress) << whole.max_error;

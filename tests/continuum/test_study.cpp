@@ -174,6 +174,7 @@ TEST(Study, BadVariantsAreInputErrorsNamingTheKey) {
   EXPECT_EQ(key_of({"variant.1.name=\"soft\""}), "variant.1.name");
   EXPECT_EQ(key_of({"variant.0.name=\"Has Space\""}), "variant.0.name");
   // A variant's own override is checked like the case's.
-  EXPECT_EQ(key_of({"variant.1.set=[\"material.0.shear_modulus_mpa=-1\"]"}), "material.0.shear_modulus_mpa");
+  EXPECT_EQ(key_of({"variant.1.set=[\"material.0.shear_modulus_mpa=-1\"]"}),
+            "material.0.shear_modulus_mpa");
   EXPECT_EQ(key_of({"summary.acceleration=[\"nowhere\"]"}), "summary.acceleration");
 }

@@ -22,7 +22,9 @@ Grid column(int zones, double h, int wide = 1) {
   return layered_mesh(spec);
 }
 
-int top_left(const Model& m) { return m.grid().node_group("surface").front(); }
+int top_left(const Model& m) {
+  return m.grid().node_group("surface").front();
+}
 
 /// Series solution of Terzaghi's 1D consolidation, drained top, impermeable base:
 /// u/u₀ = Σ 2/M sin(M Z) exp(−M² T), M = π(2m+1)/2, Z = depth/H.
@@ -92,7 +94,8 @@ TEST(Verification, ShearWaveArrivalAndFreeSurfaceDoubling) {
   for (int i = 0; i <= 2000; ++i) {
     const double t = i * pulse / 1000;
     history->time.push_back(t);
-    history->value.push_back(t < pulse ? v0 * std::pow(std::sin(std::numbers::pi * t / pulse), 2) : 0.0);
+    history->value.push_back(t < pulse ? v0 * std::pow(std::sin(std::numbers::pi * t / pulse), 2)
+                                       : 0.0);
   }
   model.prescribe_velocity("base", Axis::x, history);
   const int top = top_left(model);
@@ -122,7 +125,8 @@ TEST(Verification, ShearWaveThroughCompliantBaseLeavesTheColumn) {
   for (int i = 0; i <= 2000; ++i) {
     const double t = i * pulse / 1000;
     upgoing->time.push_back(t);
-    upgoing->value.push_back(t < pulse ? v0 * std::pow(std::sin(std::numbers::pi * t / pulse), 2) : 0.0);
+    upgoing->value.push_back(t < pulse ? v0 * std::pow(std::sin(std::numbers::pi * t / pulse), 2)
+                                       : 0.0);
   }
   model.set_compliant_base("base", rho, vs, vs * std::sqrt(10.0 / 3.0), upgoing);  // K = 2G
   const int top = top_left(model);
@@ -159,12 +163,14 @@ TEST(Verification, ColumnNaturalFrequency) {
   model.run_dynamic(3.2 / f1, {}, [&] {
     const double v = model.velocity(top)[0];
     const double t = model.time() - 0.5 * model.timestep();
-    if ((v < 0) != (previous < 0)) crossings.push_back(previous_time + (t - previous_time) * previous / (previous - v));
+    if ((v < 0) != (previous < 0))
+      crossings.push_back(previous_time + (t - previous_time) * previous / (previous - v));
     previous = v;
     previous_time = t;
   });
   ASSERT_GE(crossings.size(), 6u);
-  const double period = 2 * (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
+  const double period =
+      2 * (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
   EXPECT_NEAR(1 / period, f1, 0.02 * f1);
 }
 
@@ -210,14 +216,17 @@ TEST(Verification, UndrainedLoadingThenDissipation) {
     EXPECT_NEAR(m.pore_pressure(node), b * o.load, 0.005 * o.load) << "node " << node;
   }
   const int top = top_left(m);
-  EXPECT_NEAR(-m.displacement(top)[1], (1 - b) * o.load * height / o.modulus, 0.01 * (1 - b) * o.load * height / o.modulus);
+  EXPECT_NEAR(-m.displacement(top)[1], (1 - b) * o.load * height / o.modulus,
+              0.01 * (1 - b) * o.load * height / o.modulus);
   // Drain through the surface; c_v = k / (γ_w (1/M + n/K_w)), run to T = 2.
   m.fix_pore_pressure("surface", [](Point2) { return 0.0; });
   m.set_flow(true);
   const double cv = 2.2e-4 / (9810 * (1 / o.modulus + o.porosity / 2.2e9));
   m.run_dynamic(2.0 * height * height / cv, quasi_static);
-  for (int node = 0; node < m.node_count(); ++node) EXPECT_LT(std::abs(m.pore_pressure(node)), 0.02 * o.load);
-  EXPECT_NEAR(-m.displacement(top)[1], o.load * height / o.modulus, 0.02 * o.load * height / o.modulus);
+  for (int node = 0; node < m.node_count(); ++node)
+    EXPECT_LT(std::abs(m.pore_pressure(node)), 0.02 * o.load);
+  EXPECT_NEAR(-m.displacement(top)[1], o.load * height / o.modulus,
+              0.02 * o.load * height / o.modulus);
 }
 
 TEST(Verification, TerzaghiConsolidationIsochronesAndSettlement) {

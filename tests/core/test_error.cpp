@@ -8,9 +8,12 @@
 using namespace liquefy;
 
 TEST(Error, MessageNamesFileLineKeyValueAndRange) {
-  const Error e = input_error("Poisson's ratio out of range",
-                              {.file = "case.toml", .line = 12, .column = 5, .key = "material.nu",
-                               .value = "0.6", .allowed = "[0, 0.5)"});
+  const Error e = input_error("Poisson's ratio out of range", {.file = "case.toml",
+                                                               .line = 12,
+                                                               .column = 5,
+                                                               .key = "material.nu",
+                                                               .value = "0.6",
+                                                               .allowed = "[0, 0.5)"});
   EXPECT_STREQ(e.what(),
                "case.toml:12:5: key 'material.nu' = 0.6: Poisson's ratio out of range "
                "(allowed: [0, 0.5))");

@@ -24,7 +24,8 @@ std::string read_all(std::FILE* f) {
 TEST(Progress, PlainModePrintsPercentageRateAndEta) {
   std::FILE* f = std::tmpfile();
   {
-    Progress progress("lab", 100, "steps", {.plain_interval = 0.0, .stream = f, .force_terminal = 0});
+    Progress progress("lab", 100, "steps",
+                      {.plain_interval = 0.0, .stream = f, .force_terminal = 0});
     progress.update(1);  // first call always samples the clock
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     progress.finish("ok");

@@ -79,8 +79,8 @@ TEST(Sym3, UnitDeviatorCos3ThetaMatchesInvariantForm) {
 TEST(Sym3, VoigtRoundTrips) {
   const Sym3 strain = from_components(1e-3, 2e-3, 3e-3, 4e-4, 5e-4, 6e-4);
   const Voigt6 v = to_voigt_engineering_strain(strain);
-  EXPECT_DOUBLE_EQ(v(3), 8e-4);  // γ_xy = 2 ε_xy
-  EXPECT_DOUBLE_EQ(v(4), 1e-3);  // γ_yz
+  EXPECT_DOUBLE_EQ(v(3), 8e-4);    // γ_xy = 2 ε_xy
+  EXPECT_DOUBLE_EQ(v(4), 1e-3);    // γ_yz
   EXPECT_DOUBLE_EQ(v(5), 1.2e-3);  // γ_xz
   EXPECT_TRUE(from_voigt_engineering_strain(v).isApprox(strain, 1e-15));
   const Voigt6 s = to_voigt_stress(strain);

@@ -1,10 +1,10 @@
 // The DEM snapshot writer: particles and the contact network as .vtu with their .pvd series.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "dem/simulation.hpp"
 #include "dem/vtk_output.hpp"

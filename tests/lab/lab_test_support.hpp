@@ -17,14 +17,20 @@ inline material::MaterialState elastic_state(const Sym3& stress) {
   return material::initial_state(elastic_model(), stress, 0.7);
 }
 
-inline Sym3 isotropic(double p) { return p * Sym3::Identity(); }
+inline Sym3 isotropic(double p) {
+  return p * Sym3::Identity();
+}
 
 inline LabTest elastic_test(const Sym3& stress) {
   LabTest test{elastic_model(), stress, 0.7, {}, {}, {}};
   return test;
 }
 
-inline double young() { return 9.0 * kBulk * kShear / (3.0 * kBulk + kShear); }
-inline double poisson() { return (3.0 * kBulk - 2.0 * kShear) / (2.0 * (3.0 * kBulk + kShear)); }
+inline double young() {
+  return 9.0 * kBulk * kShear / (3.0 * kBulk + kShear);
+}
+inline double poisson() {
+  return (3.0 * kBulk - 2.0 * kShear) / (2.0 * (3.0 * kBulk + kShear));
+}
 
 }  // namespace liquefy::lab::testing

@@ -14,7 +14,8 @@ using testing::isotropic;
 using testing::kBulk;
 using testing::kShear;
 
-StepSolution solve(const std::vector<Condition>& conditions, const Sym3& stress = isotropic(100e3)) {
+StepSolution solve(const std::vector<Condition>& conditions,
+                   const Sym3& stress = isotropic(100e3)) {
   return solve_step(elastic_model(), elastic_state(stress), StepControl(conditions), Voigt6::Zero(),
                     {}, {});
 }
@@ -43,8 +44,7 @@ TEST(LabControl, UndrainedTriaxialKeepsVolumeAndMeanStress) {
                         strain_component(3, 0), strain_component(4, 0), strain_component(5, 0)});
   ASSERT_TRUE(s.converged);
   EXPECT_TRUE(StepControl({equal_lateral_strain(), constant_volume(), strain_component(2, d),
-                           strain_component(3, 0), strain_component(4, 0),
-                           strain_component(5, 0)})
+                           strain_component(3, 0), strain_component(4, 0), strain_component(5, 0)})
                   .all_strain());
   EXPECT_NEAR(s.strain_increment(0), -d / 2, 1e-18);
   EXPECT_NEAR(s.strain_increment.head<3>().sum(), 0.0, 1e-18);
@@ -102,9 +102,10 @@ TEST(LabControl, ComponentBothStrainAndStressControlledIsRejected) {
 }
 
 TEST(LabControl, UndrainedWithAllNormalStressesPrescribedIsRejected) {
-  EXPECT_THROW(StepControl({stress_component(0, 0), stress_component(1, 0), stress_component(2, 1e3),
-                            constant_volume(), strain_component(3, 0), strain_component(4, 0)}),
-               Error);
+  EXPECT_THROW(
+      StepControl({stress_component(0, 0), stress_component(1, 0), stress_component(2, 1e3),
+                   constant_volume(), strain_component(3, 0), strain_component(4, 0)}),
+      Error);
   EXPECT_THROW(StepControl({strain_component(0, 0), strain_component(1, 0)}), Error);
 }
 

@@ -253,7 +253,7 @@ TEST(LabProtocols, GeneralStageRunsItsConditions) {
   Stage stage;
   stage.type = StageType::general;
   stage.conditions = {stress_component(0, 1e3), stress_component(1, 1e3), stress_component(2, 1e3),
-                      strain_component(3, 0), strain_component(4, 0), strain_component(5, 0)};
+                      strain_component(3, 0),   strain_component(4, 0),   strain_component(5, 0)};
   stage.steps = 20;
   test.stages = {stage};
   const auto result = run_test(test, {});
@@ -271,8 +271,8 @@ namespace {
 TEST(LabIsoError, LinearElasticityHasNoIntegrationError) {
   const auto model = testing::elastic_model();
   const auto start = testing::elastic_state(testing::isotropic(100e3));
-  const auto map = iso_error_map(model, start, {}, {.max_strain = 1e-3, .points = 5,
-                                                    .reference_increment = 1e-5});
+  const auto map = iso_error_map(model, start, {},
+                                 {.max_strain = 1e-3, .points = 5, .reference_increment = 1e-5});
   ASSERT_EQ(map.size(), 25u);
   EXPECT_DOUBLE_EQ(map.front().d_eps_a, -1e-3);
   EXPECT_DOUBLE_EQ(map.back().d_eps_r, 1e-3);

@@ -1,5 +1,5 @@
-// Integration accuracy (docs/material.md, "Verification" and "Accuracy"): iso-error maps of one strain increment and
-// convergence of a drained triaxial curve in the sub-stepping tolerance ε_s.
+// Integration accuracy (docs/material.md, "Verification" and "Accuracy"): iso-error maps of one
+// strain increment and convergence of a drained triaxial curve in the sub-stepping tolerance ε_s.
 
 #include <gtest/gtest.h>
 
@@ -121,7 +121,8 @@ GridErrors grid_errors(const SanisandParams& params, const SanisandState& start,
 }
 }  // namespace
 
-// Ottawa F-65, p0 = 100 kPa, e0 = 0.555 (the iso-error map, docs/material.md (M34)), on a coarse grid.
+// Ottawa F-65, p0 = 100 kPa, e0 = 0.555 (the iso-error map, docs/material.md (M34)), on a coarse
+// grid.
 TEST(SanisandAccuracy, IsoErrorMapWithinOnePercentUpTo1e4) {
   const SanisandParams params = sanisand_from_table("ottawa-f65", {}, {.sf = false});
   const SanisandState start = sanisand_initial_state(params, isotropic(100e3), 0.555);

@@ -1,6 +1,6 @@
-// Property tests over seeded random states and increments (the contract of an update, docs/material.md).
-// The default run uses 10^4 cases; test_sanisand_long.cpp repeats them with 10^6 in the
-// executable test_material_long, which `make validate` runs and ctest does not.
+// Property tests over seeded random states and increments (the contract of an update,
+// docs/material.md). The default run uses 10^4 cases; test_sanisand_long.cpp repeats them with 10^6
+// in the executable test_material_long, which `make validate` runs and ctest does not.
 
 #include <gtest/gtest.h>
 
