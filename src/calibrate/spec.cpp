@@ -20,15 +20,6 @@
 namespace liquefy::calibrate {
 namespace {
 
-/// A sweep value as the `--set` text that reproduces it (same as the lab's [sweep]).
-std::string literal(const toml::node& node) {
-  if (const auto* b = node.as_boolean()) return b->get() ? "true" : "false";
-  if (const auto* i = node.as_integer()) return fmt::format("{}", i->get());
-  if (const auto* f = node.as_floating_point()) return fmt::format("{}", f->get());
-  if (const auto* s = node.as_string()) return fmt::format("\"{}\"", s->get());
-  return {};
-}
-
 double number_of(const std::string& literal_text) {
   char* end = nullptr;
   const double v = std::strtod(literal_text.c_str(), &end);
@@ -125,30 +116,9 @@ void read_target_case(io::TableReader& table, const toml::table* raw, const std:
 /// the lab case's [sweep], else one run.
 std::vector<lab::SweepAxis> read_axes(io::TableReader& table, const toml::table* raw,
                                       Target& target) {
-  std::vector<lab::SweepAxis> axes;
   if (auto sweep = table.optional_table("sweep")) {
-    sweep->accept_all();
-    const toml::table* inline_sweep = raw ? raw->get_as<toml::table>("sweep") : nullptr;
-    for (const std::string& key : sweep->keys()) {
-      const toml::node* node = inline_sweep ? inline_sweep->get(key) : nullptr;
-      const toml::array* array = node ? node->as_array() : nullptr;
-      if (array == nullptr || array->empty()) {
-        throw input_error("a target's sweep entry must be a non-empty array of values",
-                          sweep->context(key));
-      }
-      lab::SweepAxis axis{key, {}};
-      for (const auto& element : *array) {
-        const std::string text = literal(element);
-        if (text.empty()) {
-          ErrorContext c = sweep->context(key);
-          c.allowed = "numbers, booleans or strings";
-          throw input_error("a sweep value must be a number, boolean or string", c);
-        }
-        axis.values.push_back(text);
-      }
-      axes.push_back(std::move(axis));
-    }
-    return axes;
+    return lab::read_sweep_axes(*sweep, raw ? raw->get_as<toml::table>("sweep") : nullptr,
+                                "target's sweep");
   }
   io::CaseFile lab_file = io::CaseFile::parse(target.case_text, target.case_name, {});
   return lab::read_sweep(lab_file);

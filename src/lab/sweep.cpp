@@ -20,14 +20,6 @@
 namespace liquefy::lab {
 namespace {
 
-std::string literal(const toml::node& node) {
-  if (const auto* b = node.as_boolean()) return b->get() ? "true" : "false";
-  if (const auto* i = node.as_integer()) return fmt::format("{}", i->get());
-  if (const auto* f = node.as_floating_point()) return fmt::format("{}", f->get());
-  if (const auto* s = node.as_string()) return fmt::format("\"{}\"", s->get());
-  return {};
-}
-
 std::string csv_cell(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
   std::string quoted = "\"";
@@ -51,33 +43,47 @@ unsigned sweep_threads(unsigned requested) {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
-std::vector<SweepAxis> read_sweep(io::CaseFile& file) {
-  auto root = file.root();
-  auto sweep = root.optional_table("sweep");
-  if (!sweep) return {};
-  sweep->accept_all();
-  const toml::table parsed = toml::parse(file.toml_text(), file.file().string());
-  const toml::table* table = parsed["sweep"].as_table();
+std::string sweep_literal(const toml::node& node) {
+  if (const auto* b = node.as_boolean()) return b->get() ? "true" : "false";
+  if (const auto* i = node.as_integer()) return fmt::format("{}", i->get());
+  if (const auto* f = node.as_floating_point()) return fmt::format("{}", f->get());
+  if (const auto* s = node.as_string()) return fmt::format("\"{}\"", s->get());
+  return {};
+}
+
+std::vector<SweepAxis> read_sweep_axes(io::TableReader& reader, const toml::table* raw,
+                                       std::string_view what) {
+  reader.accept_all();
   std::vector<SweepAxis> axes;
-  for (const std::string& key : sweep->keys()) {
-    const toml::node* node = table ? table->get(key) : nullptr;
+  for (const std::string& key : reader.keys()) {
+    const toml::node* node = raw ? raw->get(key) : nullptr;
     const toml::array* array = node ? node->as_array() : nullptr;
     if (array == nullptr || array->empty()) {
-      throw input_error("a [sweep] entry must be a non-empty array of values", sweep->context(key));
+      throw input_error(fmt::format("a {} entry must be a non-empty array of values", what),
+                        reader.context(key));
     }
     SweepAxis axis{key, {}};
     for (const auto& element : *array) {
-      const std::string text = literal(element);
+      const std::string text = sweep_literal(element);
       if (text.empty()) {
-        ErrorContext context = sweep->context(key);
+        ErrorContext context = reader.context(key);
         context.allowed = "numbers, booleans or strings";
-        throw input_error("a [sweep] value must be a number, boolean or string", context);
+        throw input_error(fmt::format("a {} value must be a number, boolean or string", what),
+                          context);
       }
       axis.values.push_back(text);
     }
     axes.push_back(std::move(axis));
   }
   return axes;
+}
+
+std::vector<SweepAxis> read_sweep(io::CaseFile& file) {
+  auto root = file.root();
+  auto sweep = root.optional_table("sweep");
+  if (!sweep) return {};
+  const toml::table parsed = toml::parse(file.toml_text(), file.file().string());
+  return read_sweep_axes(*sweep, parsed["sweep"].as_table(), "[sweep]");
 }
 
 std::vector<std::vector<std::string>> sweep_members(const std::vector<SweepAxis>& axes) {

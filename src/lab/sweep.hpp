@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "io/case_file.hpp"
@@ -22,6 +23,16 @@ struct SweepAxis {
 /// The [sweep] table in file order; empty without one. Each value must be a non-empty array
 /// of numbers, booleans or strings (input error naming the key otherwise).
 std::vector<SweepAxis> read_sweep(io::CaseFile& file);
+
+/// The axes of any sweep table (the case's [sweep], a calibration target's `sweep`): keys
+/// in file order from `reader` (its error contexts), values from `raw`, the same table as
+/// parsed TOML (null: no values). `what` names the table in messages, e.g. "[sweep]".
+std::vector<SweepAxis> read_sweep_axes(io::TableReader& reader, const toml::table* raw,
+                                       std::string_view what);
+
+/// A TOML value as the `--set` text that reproduces it ("0.174", "true", "\"toyoura\"");
+/// empty for arrays, tables and dates.
+std::string sweep_literal(const toml::node& node);
 
 /// Overrides of each member, first axis varying slowest.
 std::vector<std::vector<std::string>> sweep_members(const std::vector<SweepAxis>& axes);
