@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <ctime>
 #include <fstream>
+#include <iterator>
 #include <new>
 #include <ostream>
 #include <sstream>
@@ -30,6 +31,15 @@ Error output_error(const fs::path& dir, const std::string& message,
                      ErrorContext{.key = "--out", .value = dir.string(), .allowed = allowed});
 }
 
+/// The whole content of a file, or nothing when it cannot be read.
+std::optional<std::string> file_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 /// Whether `dir` holds anything (hidden files included).
 bool has_entries(const fs::path& dir) {
   std::error_code ec;
@@ -45,17 +55,35 @@ struct OutputFolder {
   /// Everything inside `dir` is this run's: it was created, found empty or emptied.
   bool owns_contents = false;
 
-  /// Removes what this run put there: the folders it created, or the contents of a folder
-  /// that existed before and held nothing else.
+  /// Removes what this run put there: the folder it created (or the contents of a folder
+  /// that existed before and held nothing else), then the parents it created, innermost
+  /// first and only while they are empty: another run started at the same moment may
+  /// have put its own folder next to this one (two runs into `runs/` of a fresh checkout).
   void discard() {
     std::error_code ec;
     if (!created.empty()) {
-      fs::remove_all(created.front(), ec);
+      fs::remove_all(created.back(), ec);
+      for (auto parent = std::next(created.rbegin()); parent != created.rend(); ++parent) {
+        if (!fs::is_empty(*parent, ec) || ec) break;
+        fs::remove(*parent, ec);
+      }
     } else if (owns_contents && fs::is_directory(dir, ec)) {
       for (const auto& entry : fs::directory_iterator(dir, ec)) fs::remove_all(entry.path(), ec);
     }
     created.clear();
     owns_contents = false;
+  }
+
+  /// Whether the folder holds nothing but what the runner itself writes before the
+  /// command starts: then an input error the command finds on reading its case can take
+  /// the folder away; anything the command wrote (a checkpoint) must stay.
+  [[nodiscard]] bool holds_only_the_manifest() const {
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+      const std::string name = entry.path().filename().string();
+      if (name != "run.json" && name != "case.toml") return false;
+    }
+    return !ec;
   }
 
   /// Under --force: the earlier run's files go, now that the new case has been read.
@@ -106,10 +134,12 @@ OutputFolder prepare_output_dir(const fs::path& dir, bool force,
                                              : "the output folder is not empty",
             "a new or empty folder, or --force to empty a folder that holds an earlier run");
       }
-      if (!fs::exists(dir / "run.json", ec)) {
+      // Only a folder whose run.json is a liquefy manifest: a stray run.json in a folder
+      // of one's own must not get it emptied.
+      if (earlier_run_command(dir).empty()) {
         throw output_error(dir,
-                           "the output folder is not empty and holds no run.json: --force "
-                           "empties only folders of earlier liquefy runs",
+                           "the output folder is not empty and holds no run.json of a liquefy "
+                           "run: --force empties only folders of earlier liquefy runs",
                            "a new or empty folder");
       }
     }
@@ -408,6 +438,15 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
                      .manifest = manifest,
                      .quantities = {}};
   bool handler_finished = false;
+  // A command continuing its own earlier run in this folder (calibrate) may still refuse
+  // to (another case's evaluations): the earlier run's record then goes back as it was.
+  const bool resuming = folder.created.empty() && !folder.owns_contents;
+  std::optional<std::pair<std::string, std::optional<std::string>>> earlier_record;
+  if (resuming) {
+    if (auto manifest_text = file_text(outcome.out_dir / "run.json")) {
+      earlier_record.emplace(std::move(*manifest_text), file_text(outcome.out_dir / "case.toml"));
+    }
+  }
   try {
     manifest.resolved_case_json = case_file->resolved_json();
     manifest.warnings = warnings;
@@ -420,8 +459,23 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
     // bad input like any other and leaves no folder. With read_case the case was read in
     // full already, so an input error now is one the computation met (a CSR the material
     // cannot reach): its partial results stay, with run.json "failed".
-    if (e.kind() == ErrorKind::input && !command.read_case && !cancel::requested()) {
-      return reject(&*case_file, &folder);
+    // That holds only while the folder has nothing of the command's yet: a stage set up
+    // late (a continuum base whose V_p ≤ V_s) must not take the earlier stages' results
+    // and checkpoint with it.
+    if (e.kind() == ErrorKind::input && !cancel::requested()) {
+      if (earlier_record) {
+        io::write_file_atomically(outcome.out_dir / "run.json", earlier_record->first);
+        std::error_code ec;
+        if (earlier_record->second) {
+          io::write_file_atomically(outcome.out_dir / "case.toml", *earlier_record->second);
+        } else {
+          fs::remove(outcome.out_dir / "case.toml", ec);
+        }
+        return reject(&*case_file, nullptr);
+      }
+      if (!command.read_case && folder.holds_only_the_manifest()) {
+        return reject(&*case_file, &folder);
+      }
     }
     outcome.exit_code = report_current_exception(err, &outcome.error_message, &*case_file);
   } catch (...) {

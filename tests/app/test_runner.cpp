@@ -337,6 +337,77 @@ TEST_F(Runner, ForceNeverEmptiesAFolderThatIsNotARun) {
   EXPECT_EQ(run_file(case_file, out_dir).outcome.exit_code, kExitOk);
 }
 
+// Two runs started at once into a fresh `runs/`: the one rejected for bad input removes
+// its own folder and no more, even though it created the parent the other run now uses.
+TEST_F(Runner, RejectedRunRemovesOnlyItsOwnFolderNotASiblingInTheParentItCreated) {
+  const fs::path shared_parent = dir / "runs";
+  const fs::path sibling = shared_parent / "other-run";
+  write_text(case_file, "[series]\ne0 = 0.7\n");
+  const RunResult r =
+      run_file(case_file, shared_parent / "this-run", {}, false, throwing_command([&] {
+                 fs::create_directories(sibling);
+                 write_text(sibling / "results.csv", "other run\n");
+                 throw input_error("bad initial state");
+               }));
+  EXPECT_EQ(r.outcome.exit_code, kExitInputError);
+  EXPECT_FALSE(fs::exists(shared_parent / "this-run"));
+  EXPECT_EQ(read_text(sibling / "results.csv"), "other run\n");
+  // Alone, the created parents go too.
+  fs::remove_all(shared_parent);
+  const RunResult alone = run_file(case_file, shared_parent / "this-run", {}, false,
+                                   throwing_command([] { throw input_error("bad"); }));
+  EXPECT_EQ(alone.outcome.exit_code, kExitInputError);
+  EXPECT_FALSE(fs::exists(shared_parent));
+}
+
+// A command that reads its case as it goes (continuum) and meets bad input in a later
+// stage keeps what the earlier stages wrote, marked failed, with exit 2.
+TEST_F(Runner, LateInputErrorKeepsWhatTheCommandAlreadyWrote) {
+  write_text(case_file, "[series]\ne0 = 0.7\n");
+  const RunResult r = run_file(case_file, out_dir, {}, false, throwing_command([&] {
+                                 write_text(out_dir / "checkpoint.ckpt", "stage 1\n");
+                                 throw input_error("stage 2: V_p must exceed V_s");
+                               }));
+  EXPECT_EQ(r.outcome.exit_code, kExitInputError);
+  EXPECT_EQ(read_text(out_dir / "checkpoint.ckpt"), "stage 1\n");
+  EXPECT_EQ(read_json(out_dir / "run.json")["status"], "failed");
+}
+
+// A resuming command that refuses the folder (another case's evaluations) leaves the
+// earlier run's run.json and case.toml exactly as they were.
+TEST_F(Runner, ARefusedResumeLeavesTheEarlierRunsRecord) {
+  CaseCommand resuming = series_command();
+  resuming.resumes_in_out_dir = true;
+  write_text(case_file, "[series]\ne0 = 0.7\n");
+  std::ostringstream out, err;
+  const auto request = CaseRunRequest{.case_file = case_file, .out_dir = out_dir, .quiet = true};
+  ASSERT_EQ(run_case(resuming, request, out, err).exit_code, kExitOk) << err.str();
+  const std::string manifest = read_text(out_dir / "run.json");
+  const std::string case_text = read_text(out_dir / "case.toml");
+
+  write_text(case_file, "[series]\ne0 = 0.6\n");
+  resuming.run = [](RunContext& context) {
+    context.case_file.root().accept_all();
+    throw input_error("evaluations.csv belongs to another calibration");
+  };
+  EXPECT_EQ(run_case(resuming, request, out, err).exit_code, kExitInputError);
+  EXPECT_EQ(read_text(out_dir / "run.json"), manifest);
+  EXPECT_EQ(read_text(out_dir / "case.toml"), case_text);
+}
+
+TEST_F(Runner, ForceNeverEmptiesAFolderWhoseRunJsonIsNotALiquefyManifest) {
+  fs::create_directories(out_dir);
+  write_text(out_dir / "run.json", "{\"experiment\": 3}\n");
+  write_text(out_dir / "notes.txt", "mine\n");
+  write_text(case_file, "[series]\ne0 = 0.7\n");
+  std::ostringstream out, err;
+  const auto r =
+      run_case(series_command(),
+               CaseRunRequest{.case_file = case_file, .out_dir = out_dir, .force = true}, out, err);
+  EXPECT_EQ(r.exit_code, kExitInputError);
+  EXPECT_EQ(read_text(out_dir / "notes.txt"), "mine\n");
+}
+
 TEST_F(Runner, InputErrorInAnExistingEmptyFolderLeavesItEmpty) {
   fs::create_directories(out_dir);
   write_text(case_file, "[series]\ne0 = 0.7\n");
