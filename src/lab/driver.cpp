@@ -332,6 +332,22 @@ class TestRunner {
             record_step(std::move(solution), stage, start_strain, start_stress, metrics, reversal)
                 .strain;
       }
+      // The stop criterion sees the step before a reversal closes its half-cycle: a criterion
+      // met on the reversal step belongs to the half-cycle that step ends (and γ_DA's window
+      // still holds that half-cycle and the one before).
+      const Voigt6 relative = strain_ - start_strain;
+      const double magnitude = std::abs(driving_strain(stage, relative));
+      if (stop_reason.empty() && !target_reached) {
+        stop_reason = met_stop_criterion(stage, relative, magnitude, metrics);
+        if (!stop_reason.empty()) {
+          metrics.mark_stop();
+          if (reversal) {
+            metrics.reversal();
+            return metrics.finish(stop_reason);
+          }
+          if (!(stage.stop.at_half_cycle_end && stage.cyclic())) return metrics.finish(stop_reason);
+        }
+      }
       if (reversal) {
         metrics.reversal();
         direction = -direction;
@@ -340,16 +356,6 @@ class TestRunner {
         if (metrics.half_cycles() >= 2 * stage.max_cycles) return metrics.finish("max_cycles");
       }
       if (target_reached) return metrics.finish("target");
-
-      const Voigt6 relative = strain_ - start_strain;
-      const double magnitude = std::abs(driving_strain(stage, relative));
-      if (stop_reason.empty()) {
-        stop_reason = met_stop_criterion(stage, relative, magnitude, metrics);
-        if (!stop_reason.empty()) {
-          metrics.mark_stop();
-          if (!(stage.stop.at_half_cycle_end && stage.cyclic())) return metrics.finish(stop_reason);
-        }
-      }
       if (magnitude > stage.max_strain) {
         const std::string what =
             stress_reversal ? (stage.csr ? "csr" : "reversal level") : "target";

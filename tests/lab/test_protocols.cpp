@@ -203,6 +203,33 @@ TEST(LabProtocols, StopAtHalfCycleEndFinishesTheRunningHalfCycle) {
   EXPECT_EQ(*m.stop_half_cycle, 0);
 }
 
+// A criterion met on the very step that lands on the reversal level belongs to the
+// half-cycle that step closes: the stage ends there, with or without at_half_cycle_end,
+// and the half-cycle's metrics are the ones reported at the stop.
+TEST(LabProtocols, StopMetOnTheReversalStepBelongsToTheHalfCycleItCloses) {
+  for (const bool at_half_cycle_end : {false, true}) {
+    LabTest test = elastic_test(isotropic(100e3));
+    Stage stage;
+    stage.type = StageType::torsional;
+    stage.drainage = Drainage::drained;
+    stage.strain_amplitude = 0.00405;  // step 41 lands on it (half a step)
+    stage.max_cycles = 10;
+    stage.strain_increment = 1e-4;
+    stage.stop.gamma_sa = 0.00404;  // 0.4 % after step 40: met only by the landing step
+    stage.stop.at_half_cycle_end = at_half_cycle_end;
+    test.stages = {stage};
+    const auto result = run_test(test, {});
+    const StageMetrics& m = result.stages[0];
+    EXPECT_EQ(m.end_reason, "stop.gamma_sa");
+    EXPECT_EQ(result.steps, 41) << "the reversal step at γ = 0.405 %";
+    EXPECT_EQ(m.half_cycles, 1);
+    ASSERT_TRUE(m.stop_half_cycle);
+    EXPECT_EQ(*m.stop_half_cycle, 0);
+    ASSERT_EQ(m.amplitude_per_half_cycle.size(), 1u);
+    EXPECT_NEAR(m.amplitude_per_half_cycle[0], 0.00405, 1e-12);
+  }
+}
+
 TEST(LabProtocols, DoubleAmplitudeStopsACyclicStage) {
   LabTest test = elastic_test(isotropic(100e3));
   Stage stage;
