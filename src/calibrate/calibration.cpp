@@ -208,7 +208,8 @@ class Objective {
       computed_seconds_ += e.seconds;
       ++computed_;
     }
-    if (!(objective >= best_objective_)) {  // first, or strictly better (NaN never wins)
+    // The first evaluation, or a finite one strictly better (a NaN never replaces a point).
+    if (best_values_.empty() || (std::isfinite(objective) && !(objective >= best_objective_))) {
       best_objective_ = objective;
       best_values_ = values;
     }

@@ -1,6 +1,7 @@
 #include "calibrate/evaluation.hpp"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <atomic>
@@ -141,6 +142,18 @@ MemberResult curve_result(const Target& target, const RunResult& run, double mis
   return result;
 }
 
+/// The number of [[stage]] tables of a lab case (0 when it cannot be parsed: the run
+/// itself then reports the error).
+std::size_t stage_count(const std::string& case_text) {
+  try {
+    const toml::table table = toml::parse(case_text);
+    const toml::array* stages = table["stage"].as_array();
+    return stages == nullptr ? 0 : stages->size();
+  } catch (const toml::parse_error&) {
+    return 0;
+  }
+}
+
 }  // namespace
 
 MemberResult member_result(const Target& target, std::size_t member, const RunResult& run,
@@ -269,6 +282,12 @@ Evaluator::Evaluator(const Spec& spec, unsigned threads)
         key +=
             "\x1e"
             "end";
+      // Finishing a stage's half-cycle changes where a later stage starts: a run of a case
+      // with later stages is then shared only by targets that ask for the same.
+      if (target.metric == Metric::gamma_sf_at_l &&
+          stage_count(target.case_text) > static_cast<std::size_t>(target.stage) + 1) {
+        key += fmt::format("\x1d{}", target.stage);
+      }
       auto [it, inserted] = index.emplace(key, plans_.size());
       if (inserted) {
         RunPlan plan;
@@ -277,7 +296,7 @@ Evaluator::Evaluator(const Spec& spec, unsigned threads)
         plans_.push_back(std::move(plan));
       }
       RunPlan& plan = plans_[it->second];
-      if (target.metric == Metric::gamma_sf_at_l) plan.finish_half_cycle = true;
+      if (target.metric == Metric::gamma_sf_at_l) plan.finish_half_cycle.insert(target.stage);
       const int stage = target.stage;
       switch (target.metric) {
         case Metric::cycles_to_amplitude:
@@ -329,7 +348,7 @@ RunResult Evaluator::run(const RunPlan& plan, const std::vector<double>& values)
       if (auto it = plan.gamma_sf.find(stage); it != plan.gamma_sf.end())
         for (double level : it->second) add_level(metrics.gamma_sf_criteria, level);
       // γ_sf of the half-cycle in which l reaches a level: that half-cycle must be complete.
-      if (plan.finish_half_cycle) stages[k].stop.at_half_cycle_end = true;
+      if (plan.finish_half_cycle.contains(stage)) stages[k].stop.at_half_cycle_end = true;
       result.max_cycles.push_back(stages[k].max_cycles);
     }
     std::vector<std::size_t> column_index;

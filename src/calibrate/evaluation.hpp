@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -72,7 +73,7 @@ class Evaluator {
   struct RunPlan {
     std::size_t target = 0;  ///< the first target using it (its case text)
     std::vector<std::string> overrides;
-    bool finish_half_cycle = false;
+    std::set<int> finish_half_cycle;  ///< stages run to the end of their stop's half-cycle
     std::vector<std::string> columns;
     std::map<int, std::vector<double>> amplitude, double_amplitude, gamma_sf;  ///< per stage
   };

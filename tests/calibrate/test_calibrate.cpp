@@ -307,6 +307,53 @@ stop = { l = 0.45 }
   EXPECT_TRUE(result.sensitivity->identifiable);
 }
 
+// Running a stage to the end of its stop's half-cycle (for γ_sf at l) moves where a later
+// stage starts, so in a two-stage case the targets that did not ask for it get their own
+// run; in a one-stage case they share it (the test above).
+TEST(Calibrate, AFinishedHalfCycleIsSharedOnlyWhenNoLaterStageDependsOnIt) {
+  auto spec_text = [](bool second_stage) {
+    std::string case_block = R"([target.case.material]
+preset = "ottawa-f65"
+[target.case.initial]
+sigma_v0_kpa = 102
+sigma_h0_kpa = 51
+void_ratio = 0.5836
+[[target.case.stage]]
+type = "simple_shear"
+strain_increment = 2e-4
+csr = 0.174
+max_cycles = 60
+stop = { l = 0.45 }
+)";
+    if (second_stage) {
+      case_block += R"([[target.case.stage]]
+type = "simple_shear"
+strain_increment = 2e-4
+csr = 0.174
+max_cycles = 2
+)";
+    }
+    return std::string(R"(
+[[parameter]]
+key = "material.x"
+min = 3
+max = 7
+start = 4
+[[target]]
+metric = "cycles_to_l"
+l = 0.45
+value = 1
+)") + case_block +
+           R"([[target]]
+metric = "gamma_sf_at_l"
+l = 0.45
+value = 1
+)" + case_block;
+  };
+  EXPECT_EQ(Evaluator(spec_of(spec_text(false)), 0).runs_per_evaluation(), 1u);
+  EXPECT_EQ(Evaluator(spec_of(spec_text(true)), 0).runs_per_evaluation(), 2u);
+}
+
 // --- bad input: exit 2, naming the key -----------------------------------------------------
 
 std::string error_of(const std::string& text) {
