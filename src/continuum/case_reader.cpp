@@ -359,15 +359,29 @@ CaseConfig read_case(TableReader& root) {
   }
   config.gravity = root.real("gravity", Range::non_negative(), 9.81);
 
-  if (auto t = root.optional_table("integration")) {
-    config.integration = material::read_integration(*t);
-  }
   for (TableReader t : root.tables("material", true)) {
     MaterialEntry m = read_material(t, config.integration);
     // An unknown zone group is an input error listing the known ones.
     if (m.assign) (void)grid.zone_group(m.group);
     config.materials.push_back(m);
     config.materials_by_name[m.name] = std::move(m);
+  }
+  {
+    // One set of options for every zone: the library's defaults, the materials' recommended
+    // ones (a preset's low-stress cut-off), then the case's [integration] keys.
+    std::vector<const material::MaterialSpec*> specs;
+    for (const MaterialEntry& m : config.materials) specs.push_back(&m.spec);
+    material::ResolvedIntegration resolved = material::resolve_integration(
+        root.optional_table("integration"), specs, root.context("material"));
+    config.integration = resolved.options;
+    for (MaterialEntry& m : config.materials) {
+      m.spec.integration = resolved.options;
+      m.spec.integration_sources = resolved.sources;
+    }
+    for (auto& [name, m] : config.materials_by_name) {
+      m.spec.integration = resolved.options;
+      m.spec.integration_sources = resolved.sources;
+    }
   }
   // A state column must name a variable of at least one of the case's materials.
   for (const Recorder& r : config.recorders) {

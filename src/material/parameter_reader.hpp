@@ -38,6 +38,8 @@ class ParameterReader {
   void resolve(std::string_view key, double value, std::string_view unit);
   void resolve_setting(std::string_view key, std::string value);
   void warn(std::string message);
+  /// Records an [integration] default the material recommends (reader.hpp applies it).
+  void recommend_integration(IntegrationDefault value);
   /// An input error at `key`'s location (the table's when the key is absent).
   Error error(std::string_view key, std::string message, std::string allowed = {}) const;
   /// Throws one input error naming every missing required key.
@@ -51,6 +53,9 @@ class ParameterReader {
   std::vector<ResolvedParameter> take_resolved() { return std::move(resolved_); }
   std::vector<ResolvedSetting> take_settings() { return std::move(settings_); }
   std::vector<std::string> take_warnings() { return std::move(warnings_); }
+  std::vector<IntegrationDefault> take_integration_defaults() {
+    return std::move(integration_defaults_);
+  }
 
  private:
   const ParameterInfo& info(std::string_view key) const;
@@ -63,6 +68,7 @@ class ParameterReader {
   std::vector<ResolvedParameter> resolved_;
   std::vector<ResolvedSetting> settings_;
   std::vector<std::string> warnings_;
+  std::vector<IntegrationDefault> integration_defaults_;
 };
 
 }  // namespace liquefy::material

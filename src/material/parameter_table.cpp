@@ -142,6 +142,10 @@ void ParameterReader::warn(std::string message) {
   warnings_.push_back(std::move(message));
 }
 
+void ParameterReader::recommend_integration(IntegrationDefault value) {
+  integration_defaults_.push_back(std::move(value));
+}
+
 Error ParameterReader::error(std::string_view key, std::string message, std::string allowed) const {
   ErrorContext context = table_.context(std::string(key));
   if (!allowed.empty()) context.allowed = std::move(allowed);

@@ -85,6 +85,15 @@ struct ResolvedSetting {
   std::string value;  ///< "ottawa-f65", "true", ...
 };
 
+/// An [integration] value a model recommends for a material (a preset's calibrated low-stress
+/// cut-off): it replaces the library's default for runs of that material, and a case's own
+/// [integration] key still overrides it.
+struct IntegrationDefault {
+  std::string key;     ///< an [integration] key, e.g. "low_stress_ratio"
+  double value;        ///< in the key's case-file unit
+  std::string source;  ///< where it comes from, e.g. "preset ottawa-f65"
+};
+
 /// "12.5" for messages and tables; "–" for NaN.
 std::string format_number(double value);
 

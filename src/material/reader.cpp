@@ -83,6 +83,31 @@ void check_unknown_keys(const io::TableReader& table, const ModelDescription& mo
   }
 }
 
+/// The real-valued [integration] keys a material may recommend a default for.
+double IntegrationOptions::*real_integration_key(std::string_view key) {
+  static const std::map<std::string, double IntegrationOptions::*, std::less<>> keys{
+      {"substep_tolerance", &IntegrationOptions::substep_tolerance},
+      {"rotation_tolerance", &IntegrationOptions::rotation_tolerance},
+      {"substep_floor_ratio", &IntegrationOptions::substep_floor_ratio},
+      {"error_tolerance", &IntegrationOptions::error_tolerance},
+      {"yield_tolerance", &IntegrationOptions::yield_tolerance},
+      {"low_stress_ratio", &IntegrationOptions::low_stress_ratio},
+  };
+  const auto found = keys.find(key);
+  if (found == keys.end()) {
+    throw Error(ErrorKind::internal,
+                fmt::format("'{}' is not a real-valued [integration] key", std::string(key)));
+  }
+  return found->second;
+}
+
+std::string model_of(const MaterialSpec& spec) {
+  for (const auto& setting : spec.settings) {
+    if (setting.key == "model") return setting.value;
+  }
+  return {};
+}
+
 const char* kernel_name(PlasticKernel kernel) {
   switch (kernel) {
     case PlasticKernel::cutting_plane:
@@ -119,8 +144,61 @@ MaterialSpec read_material(io::TableReader table, std::optional<io::TableReader>
   spec.resolved = keys.take_resolved();
   spec.settings = keys.take_settings();
   spec.warnings = keys.take_warnings();
-  if (integration) spec.integration = read_integration(*integration);
+  spec.integration_defaults = keys.take_integration_defaults();
+  const MaterialSpec* materials[] = {&spec};
+  ResolvedIntegration resolved = resolve_integration(std::move(integration), materials);
+  spec.integration = resolved.options;
+  spec.integration_sources = std::move(resolved.sources);
   return spec;
+}
+
+ResolvedIntegration resolve_integration(std::optional<io::TableReader> integration,
+                                        std::span<const MaterialSpec* const> materials,
+                                        const ErrorContext& where) {
+  ResolvedIntegration out;
+  for (const IntegrationKeyInfo& info : integration_keys()) {
+    out.sources[info.key] = "library default";
+  }
+  const IntegrationOptions library;
+  for (const MaterialSpec* material : materials) {
+    for (const IntegrationDefault& recommended : material->integration_defaults) {
+      if (integration && integration->has(recommended.key)) continue;
+      double IntegrationOptions::*field = real_integration_key(recommended.key);
+      // Every material of the same model must run with this value: one that recommends
+      // nothing runs with the library's.
+      for (const MaterialSpec* other : materials) {
+        if (model_of(*other) != model_of(*material)) continue;
+        double value = library.*field;
+        std::string source = "the library default";
+        for (const IntegrationDefault& d : other->integration_defaults) {
+          if (d.key == recommended.key) {
+            value = d.value;
+            source = d.source;
+          }
+        }
+        if (value != recommended.value) {
+          ErrorContext context = integration ? integration->context(recommended.key) : where;
+          context.key = "integration." + recommended.key;
+          context.allowed = "a value for every material of the case";
+          throw input_error(
+              fmt::format("materials \"{}\" and \"{}\" need different [integration] {} ({:g} "
+                          "from {}, {:g} from {}): set it in [integration]",
+                          material->label, other->label, recommended.key, recommended.value,
+                          recommended.source, value, source),
+              std::move(context));
+        }
+      }
+      out.options.*field = recommended.value;
+      out.sources[recommended.key] = recommended.source;
+    }
+  }
+  if (integration) {
+    for (auto& [key, source] : out.sources) {
+      if (integration->has(key)) source = "case";
+    }
+    out.options = read_integration(*integration, out.options);
+  }
+  return out;
 }
 
 MaterialSpec read_material(const toml::table& material, const toml::table* integration,
@@ -139,8 +217,8 @@ MaterialSpec read_material(const toml::table& material, const toml::table* integ
   return spec;
 }
 
-IntegrationOptions read_integration(io::TableReader t) {
-  IntegrationOptions o;
+IntegrationOptions read_integration(io::TableReader t, const IntegrationOptions& base) {
+  IntegrationOptions o = base;
   o.substep_tolerance =
       t.real("substep_tolerance", io::Range::positive().or_infinite(), o.substep_tolerance);
   o.yield_tolerance = t.real("yield_tolerance", io::Range::positive(), o.yield_tolerance);
@@ -233,6 +311,7 @@ nlohmann::json material_json(const MaterialSpec& spec) {
                         {"low_stress_ratio", o.low_stress_ratio},
                         {"max_substeps", o.max_substeps},
                         {"max_iterations", o.max_iterations}};
+  out["integration_source"] = spec.integration_sources;
   out["warnings"] = spec.warnings;
   return out;
 }

@@ -15,6 +15,7 @@
 // key, value and allowed range), then missing required keys (all at once), then conditions
 // between keys. Values outside their typical bounds become `warnings`.
 
+#include <map>
 #include <optional>
 #include <span>
 #include <string>
@@ -45,12 +46,35 @@ struct MaterialSpec {
   /// `model`, `preset` and switches as used.
   std::vector<ResolvedSetting> settings;
   std::vector<std::string> warnings;  ///< typical-bound violations, keys without effect
+  /// [integration] values the material recommends (its preset's), applied by the reader
+  /// unless the case sets the key.
+  std::vector<IntegrationDefault> integration_defaults;
+  /// Where each [integration] value of `integration` came from: "case", the recommending
+  /// preset ("preset ottawa-f65") or "library default" (run.json "integration_source").
+  std::map<std::string, std::string> integration_sources;
 };
 
-/// Reads `material` (+ `integration` when given). `caller_keys` are other keys of the same
-/// table that the caller reads itself (the continuum's `name`, `density`, ...): they are not
-/// unknown. Does not call finish() on `material` (the caller may read more keys); finishes
-/// `integration`.
+/// A case's [integration] options as used, with the source of each value.
+struct ResolvedIntegration {
+  IntegrationOptions options;
+  std::map<std::string, std::string> sources;
+};
+
+/// The options every material update of a case uses: the library's defaults, over them the
+/// defaults the case's materials recommend, over those the case's [integration] keys
+/// (finishes the table). Materials of one model that recommend different values for a key
+/// the case does not set are an input error asking the case to set it (the continuum
+/// integrates all its zones with one set of options), located at `where` when the case has
+/// no [integration] table.
+ResolvedIntegration resolve_integration(std::optional<io::TableReader> integration,
+                                        std::span<const MaterialSpec* const> materials,
+                                        const ErrorContext& where = {});
+
+/// Reads `material` (+ `integration` when given, or the material's recommended defaults over
+/// the library's when not: the options resolve_integration gives this one material). `caller_keys`
+/// are other keys of the same table that the caller reads itself (the continuum's `name`,
+/// `density`, ...): they are not unknown. Does not call finish() on `material` (the caller may read
+/// more keys); finishes `integration`.
 MaterialSpec read_material(io::TableReader material,
                            std::optional<io::TableReader> integration = std::nullopt,
                            std::span<const std::string_view> caller_keys = {});
@@ -62,9 +86,10 @@ MaterialSpec read_material(io::TableReader material,
 MaterialSpec read_material(const toml::table& material, const toml::table* integration,
                            const std::string& source);
 
-/// [integration]: sub-stepping and kernel options; defaults are IntegrationOptions{}'s.
+/// [integration]: sub-stepping and kernel options over `base` (keys absent keep its values).
 /// Finishes the table.
-IntegrationOptions read_integration(io::TableReader integration);
+IntegrationOptions read_integration(io::TableReader integration,
+                                    const IntegrationOptions& base = {});
 
 /// The [integration] keys with their allowed values, defaults and meaning (docs, presets).
 struct IntegrationKeyInfo {
@@ -76,7 +101,8 @@ struct IntegrationKeyInfo {
 std::vector<IntegrationKeyInfo> integration_keys();
 
 /// run.json's record of a material: {"model", "label", "settings": {...}, "parameters":
-/// {key: {"value", "unit"}}, "integration": {...}, "warnings": [...]}.
+/// {key: {"value", "unit"}}, "integration": {...}, "integration_source": {key: source},
+/// "warnings": [...]}.
 nlohmann::json material_json(const MaterialSpec& spec);
 
 }  // namespace liquefy::material

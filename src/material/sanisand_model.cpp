@@ -122,6 +122,13 @@ SanisandParams SanisandModel::read(ParameterReader& keys, std::string& label) {
     }
     if (on) keys.resolve(info.key, params.*info.field / info.to_si, info.unit);
   }
+  // The cut-off the preset was calibrated with goes with the preset, for the reference model
+  // too: a study comparing the two variants of one preset then differs in Sf alone.
+  const SanisandPreset& chosen = *find_sanisand_preset(preset);
+  if (!std::isnan(chosen.low_stress_ratio)) {
+    keys.recommend_integration(
+        {"low_stress_ratio", chosen.low_stress_ratio, fmt::format("preset {}", preset)});
+  }
   keys.resolve_setting("preset", preset);
   keys.resolve_setting("sf", params.sf ? "true" : "false");
   keys.resolve_setting("overshooting", params.overshooting ? "true" : "false");

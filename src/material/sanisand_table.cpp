@@ -120,17 +120,23 @@ SanisandParams toyoura_dm04() {
 }
 // clang-format on
 
+// ε_m of the Ottawa F-65 preset: the value `liquefy calibrate` finds (0.0197,
+// examples/calibrate/02) for the source's x and c_l sensitivity studies on its DSS, which the
+// library's 1e-4 misses by a factor of about two in strain (the source never states the ε_m of
+// those runs); docs/material.md "Calibration and low-stress treatment".
+constexpr double kOttawaLowStressRatio = 0.02;
+
 const std::array<SanisandPreset, 3>& presets() {
   static const std::array<SanisandPreset, 3> table{{
       {"ottawa-f65", "Ottawa F-65 sand (LEAP-UCD-2017), SANISAND-Sf",
        "Barrero, Taiebat & Dafalias (2020) calibration for LEAP-UCD-2017; e_min/e_max from the "
        "LEAP batch (Gs = 2.665, dry densities 1475-1756 kg/m3)",
-       ottawa_f65(), true},
+       ottawa_f65(), true, kOttawaLowStressRatio},
       {"toyoura", "Toyoura sand, SANISAND-Sf",
        "Barrero, Taiebat & Dafalias (2020) SANISAND-Sf calibration for Toyoura sand", toyoura_sf(),
-       true},
+       true, kNaN},
       {"toyoura-dm04", "Toyoura sand, original DM04 set (no overshooting correction, no Sf)",
-       "Dafalias & Manzari (2004), J. Eng. Mech. 130(6), table 1", toyoura_dm04(), false},
+       "Dafalias & Manzari (2004), J. Eng. Mech. 130(6), table 1", toyoura_dm04(), false, kNaN},
   }};
   return table;
 }
@@ -253,6 +259,16 @@ SanisandParams sanisand_from_table(std::string_view preset_name,
   return params;
 }
 
+namespace {
+/// The [integration] defaults a preset recommends, in words.
+std::string integration_defaults_text(const SanisandPreset& preset) {
+  if (std::isnan(preset.low_stress_ratio)) return "the library's";
+  return fmt::format(
+      "low_stress_ratio = {:g} (sf on and off; a case's [integration] key overrides it)",
+      preset.low_stress_ratio);
+}
+}  // namespace
+
 std::string presets_listing() {
   std::string out;
   for (const auto& preset : presets()) {
@@ -268,8 +284,10 @@ std::string preset_description(std::string_view name) {
     (void)sanisand_from_table(name);  // throws the input error listing the presets
     return {};
   }
-  std::string out = fmt::format("{}: {}\nsource: {}\nfeatures: {}\n\n", preset->name, preset->title,
-                                preset->source, feature_list(preset->params, preset->sf_available));
+  std::string out =
+      fmt::format("{}: {}\nsource: {}\nfeatures: {}\nintegration: {}\n\n", preset->name,
+                  preset->title, preset->source, feature_list(preset->params, preset->sf_available),
+                  integration_defaults_text(*preset));
   out += fmt::format("{:<22} {:>10} {:<5} {}\n", "key", "value", "unit", "meaning");
   for (const auto& info : kParameters) {
     out += fmt::format("{:<22} {:>10} {:<5} {}\n", info.key, number(preset_value(*preset, info)),
@@ -293,10 +311,13 @@ std::string sanisand_markdown_tables() {
       out += fmt::format(" {} |", number(preset_value(preset, info)));
     out += fmt::format(" {} |\n", info.meaning);
   }
-  out += "\n### Presets\n\n| preset | features | source |\n|---|---|---|\n";
+  out +=
+      "\n### Presets\n\n| preset | features | [integration] defaults | source |\n"
+      "|---|---|---|---|\n";
   for (const auto& preset : presets()) {
-    out += fmt::format("| `{}` | {} | {} |\n", preset.name,
-                       feature_list(preset.params, preset.sf_available), preset.source);
+    out += fmt::format("| `{}` | {} | {} | {} |\n", preset.name,
+                       feature_list(preset.params, preset.sf_available),
+                       integration_defaults_text(preset), preset.source);
   }
   out +=
       "\n### SANISAND state variables (CSV columns)\n\n| name | symbol | unit | meaning |\n"

@@ -4,6 +4,7 @@
 // meaning, plus the presets of spec 01. Parameter parsing, `liquefy presets`, CSV columns and
 // docs/material.md are all generated from these tables so they cannot drift apart.
 
+#include <limits>
 #include <map>
 #include <optional>
 #include <span>
@@ -43,6 +44,9 @@ struct SanisandPreset {
   std::string_view source;
   SanisandParams params;  ///< SI; Sf constants NaN when the preset has no Sf calibration
   bool sf_available;
+  /// The low-stress cut-off ε_m ([integration] low_stress_ratio) the preset was calibrated
+  /// with, recommended for every run of it; NaN: the library's default.
+  double low_stress_ratio = std::numeric_limits<double>::quiet_NaN();
 };
 
 std::span<const SanisandPreset> sanisand_presets();

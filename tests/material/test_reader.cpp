@@ -280,6 +280,59 @@ TEST(MaterialReader, RunJsonRecordsEveryParameterAsUsed) {
   EXPECT_EQ(j["integration"]["kernel"], "relaxed_midpoint");
 }
 
+TEST(MaterialReader, APresetsIntegrationDefaultAppliesUnlessTheCaseSetsTheKey) {
+  const IntegrationOptions library;
+  for (const char* sf : {"true", "false"}) {
+    const MaterialSpec spec = read(fmt::format("preset = \"ottawa-f65\"\nsf = {}", sf));
+    EXPECT_EQ(spec.integration.low_stress_ratio, 0.02) << sf;
+    EXPECT_EQ(spec.integration_sources.at("low_stress_ratio"), "preset ottawa-f65");
+    EXPECT_EQ(spec.integration.substep_tolerance, library.substep_tolerance);
+    EXPECT_EQ(spec.integration_sources.at("substep_tolerance"), "library default");
+  }
+  const MaterialSpec own = read("preset = \"ottawa-f65\"", "low_stress_ratio = 1e-4");
+  EXPECT_EQ(own.integration.low_stress_ratio, 1e-4);
+  EXPECT_EQ(own.integration_sources.at("low_stress_ratio"), "case");
+  const MaterialSpec other = read("preset = \"ottawa-f65\"", "kernel = \"midpoint\"");
+  EXPECT_EQ(other.integration.low_stress_ratio, 0.02);
+  EXPECT_EQ(other.integration.kernel, PlasticKernel::midpoint);
+  EXPECT_EQ(other.integration_sources.at("kernel"), "case");
+  const MaterialSpec toyoura = read("preset = \"toyoura\"");
+  EXPECT_EQ(toyoura.integration.low_stress_ratio, library.low_stress_ratio);
+  EXPECT_EQ(toyoura.integration_sources.at("low_stress_ratio"), "library default");
+
+  const nlohmann::json j = material_json(read("preset = \"ottawa-f65\""));
+  EXPECT_EQ(j["integration"]["low_stress_ratio"], 0.02);
+  EXPECT_EQ(j["integration_source"]["low_stress_ratio"], "preset ottawa-f65");
+  EXPECT_NE(catalogue_entry("ottawa-f65").find("low_stress_ratio = 0.02"), std::string::npos);
+}
+
+TEST(MaterialReader, MaterialsNeedingDifferentIntegrationDefaultsNeedTheCaseToChoose) {
+  const MaterialSpec ottawa = read("preset = \"ottawa-f65\"");
+  const MaterialSpec toyoura = read("preset = \"toyoura\"");
+  const MaterialSpec elastic =
+      read("model = \"linear_elastic\"\nbulk_modulus_mpa = 80\nshear_modulus_mpa = 45");
+  const MaterialSpec* both[] = {&ottawa, &toyoura};
+  try {
+    (void)resolve_integration(std::nullopt, both, {.file = "case.toml"});
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::input);
+    EXPECT_EQ(e.context().key, "integration.low_stress_ratio");
+    EXPECT_EQ(e.context().file, "case.toml");
+    EXPECT_NE(e.message().find("preset ottawa-f65"), std::string::npos) << e.message();
+  }
+  io::CaseFile file =
+      io::CaseFile::parse("[integration]\nlow_stress_ratio = 1e-3\n", "case.toml", {});
+  const ResolvedIntegration chosen = resolve_integration(file.root().table("integration"), both);
+  EXPECT_EQ(chosen.options.low_stress_ratio, 1e-3);
+  EXPECT_EQ(chosen.sources.at("low_stress_ratio"), "case");
+  // Another model does not use the cut-off: the preset's value applies to the case.
+  const MaterialSpec* mixed[] = {&elastic, &ottawa};
+  const ResolvedIntegration one = resolve_integration(std::nullopt, mixed);
+  EXPECT_EQ(one.options.low_stress_ratio, 0.02);
+  EXPECT_EQ(one.sources.at("low_stress_ratio"), "preset ottawa-f65");
+}
+
 TEST(MaterialReader, CatalogueCoversEveryModelAndPreset) {
   const std::string listing = catalogue_listing();
   const std::string markdown = catalogue_markdown();
