@@ -32,6 +32,15 @@ double default_p_th(const material::MaterialModel& model) {
   return 10e3;  // spec 01 default
 }
 
+/// The smallest p the material reaches: SANISAND's low-stress cut-off p_min = ε_m p_at.
+double low_stress_floor(const material::MaterialModel& model,
+                        const material::IntegrationOptions& integration) {
+  if (const auto* params = std::get_if<material::SanisandParams>(&model)) {
+    return integration.low_stress_ratio * params->p_at;
+  }
+  return 0.0;
+}
+
 struct Initial {
   Sym3 stress;
   double void_ratio;
@@ -509,6 +518,7 @@ LabCase read_lab_case(io::TableReader& root) {
   auto stages = root.tables("stage", true);
   for (std::size_t i = 0; i < stages.size(); ++i) {
     test.stages.push_back(read_stage(stages[i], i, test.model, initial));
+    test.stages.back().metrics.p_floor = low_stress_floor(test.model, test.integration);
   }
   return lab_case;
 }

@@ -53,7 +53,8 @@ void CycleMetrics::add(const MetricSample& sample) {
     }
   }
   if (!metrics_.liquefaction_step &&
-      (sample.ru >= options_.ru_threshold || sample.p <= options_.p_ratio_threshold * p0_)) {
+      (sample.ru >= options_.ru_threshold || sample.p <= options_.p_ratio_threshold * p0_ ||
+       sample.p <= options_.p_floor * (1.0 + 1e-9))) {
     metrics_.liquefaction_step = sample.step;
     metrics_.cycles_to_liquefaction = cycles();
   }

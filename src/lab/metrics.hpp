@@ -10,7 +10,8 @@
 //  - N to an amplitude criterion (1, 3, 5 %) is N at the first step where |strain| reaches it,
 //    i.e. the half-cycles completed before the one in which it happens, over two;
 //  - the double amplitude of a cycle is max − min of the strain over its two half-cycles;
-//  - initial liquefaction is the first step with r_u ≥ ru_threshold or p ≤ p_ratio · p0;
+//  - initial liquefaction is the first step with r_u ≥ ru_threshold or p ≤ p_ratio · p0, or
+//    p at the material's low-stress cut-off p_min (its p = 0: below it p is never reached);
 //  - γ_sf of a half-cycle is Σ |Δγ| over its steps that end with p < p_th;
 //  - N to a double-amplitude criterion is N at the first step where the peak-to-peak strain
 //    over the running half-cycle and the one before it (one cycle, sliding by half-cycles)
@@ -28,7 +29,10 @@ namespace liquefy::lab {
 struct MetricsOptions {
   double ru_threshold = 0.98;
   double p_ratio_threshold = 0.01;  ///< initial liquefaction also when p ≤ this · p0
-  double p_th = 10e3;               ///< semifluidized threshold [Pa] for γ_sf
+  /// The material's smallest p [Pa] (SANISAND's cut-off ε_m p_at; 0: none): a p held there
+  /// is initial liquefaction too, since a cut-off above p_ratio · p0 makes that unreachable.
+  double p_floor = 0.0;
+  double p_th = 10e3;  ///< semifluidized threshold [Pa] for γ_sf
   std::vector<double> amplitude_criteria{0.01, 0.03, 0.05};
   std::vector<double> double_amplitude_criteria{0.01, 0.03, 0.05, 0.075};
   std::vector<double> gamma_sf_criteria{};  ///< none unless the stage asks

@@ -112,8 +112,8 @@ const char* SweepMember::status() const {
 const std::vector<io::ColumnDoc>& sweep_stage_column_docs() {
   static const std::vector<io::ColumnDoc> columns{
       {"cycles_to_liquefaction",
-       "N at initial liquefaction (r_u ≥ r_u_threshold or p′ ≤ "
-       "liquefaction_p_ratio · p′_0); empty when not reached"},
+       "N at initial liquefaction (r_u ≥ r_u_threshold, p′ ≤ "
+       "liquefaction_p_ratio · p′_0 or p′ at the low-stress cut-off); empty when not reached"},
       {"cycles_to_gamma_sa_1pct", "N at which the single-amplitude strain first reaches 1 %"},
       {"cycles_to_gamma_sa_3pct", "N at which it first reaches 3 %"},
       {"cycles_to_gamma_sa_5pct", "N at which it first reaches 5 %"},

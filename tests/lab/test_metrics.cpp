@@ -94,6 +94,21 @@ TEST(LabMetrics, InitialLiquefactionByPorepressureOrByMeanStress) {
   const auto b = by_p.finish("target");
   ASSERT_TRUE(b.cycles_to_liquefaction);
   EXPECT_DOUBLE_EQ(*b.cycles_to_liquefaction, 0.0);
+
+  // A low-stress cut-off at 2.026 kPa holds p above 0.01 p0 and r_u below 0.98: p at the
+  // cut-off is the liquefied state; just above it is not.
+  MetricsOptions cut;
+  cut.p_floor = 2026.0;
+  CycleMetrics by_floor(cut, 100e3);
+  by_floor.add({1, 0.001, 0.001, 2030.0, 0.975, 0});
+  by_floor.reversal();
+  by_floor.add({2, 0.0, 0.0, 2026.0, 0.976, 0});
+  const auto c = by_floor.finish("target");
+  ASSERT_TRUE(c.cycles_to_liquefaction);
+  EXPECT_EQ(*c.liquefaction_step, 2);
+  CycleMetrics without_floor({}, 100e3);
+  without_floor.add({1, 0.0, 0.0, 2026.0, 0.976, 0});
+  EXPECT_FALSE(without_floor.finish("target").cycles_to_liquefaction);
 }
 
 TEST(LabMetrics, DoubleAmplitudeAndSemifluidizedCriteriaSlideWithTheHalfCycles) {
