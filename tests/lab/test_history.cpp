@@ -136,8 +136,12 @@ hold_strain = ["xx", "yy"]
 TEST_F(History, ReplayOfARecordedUndrainedDssMatchesToRoundOff) {
   // Record a standard test (reversals landing on τ = ±CSR σ'v0 with fractional steps), write its
   // shear strain at full precision and replay it as a history of γ_xz with the other strains
-  // held: the same increments, so the same states to round-off.
-  const LabCase standard = parse(kOttawaSf + R"(
+  // held: the same increments, so the same states to round-off. With the library's low-stress
+  // cut-off (1e-4): the preset's 0.02 holds p' at p_min = 2.03 kPa for many steps after
+  // liquefaction, where round-off decides whether a trial is cut, and l then ends 6e-5 apart
+  // after these 3 cycles (measured) — a property of the cut-off, not of the replay.
+  const std::string kLibraryCutoff = "[integration]\nlow_stress_ratio = 1e-4\n";
+  const LabCase standard = parse(kOttawaSf + kLibraryCutoff + R"(
 [[stage]]
 type = "simple_shear"
 strain_increment = 1e-4
@@ -149,7 +153,7 @@ max_cycles = 3
   std::string csv = "time,gamma_xz\n";
   for (const StepRecord& r : recorded) csv += fmt::format("{},{:.17g}\n", r.step, r.strain(5));
   write("dss.csv", csv);
-  const auto replayed = run(parse(kOttawaSf + R"(
+  const auto replayed = run(parse(kOttawaSf + kLibraryCutoff + R"(
 [[stage]]
 type = "history"
 file = "dss.csv"
