@@ -1,7 +1,7 @@
 // libFuzzer target: arbitrary bytes as a case file, read by everything that reads case files
 // before a run (the runner's `command`, [reduced] and [[check]], and each command's reader:
-// lab with its sweeps, continuum; not the DEM, see fuzz/CMakeLists.txt), as `liquefy <command>
-// case.toml` reads them.
+// lab with its sweeps, continuum, DEM; not calibrate, whose handler reads its case), as
+// `liquefy <command> case.toml` reads them.
 // Bad input must come out as a liquefy::Error of kind input (or io / numerical for a file the
 // case names or a state a reader derives); anything else — another exception, an internal
 // error, a crash, a sanitizer report, a hang — is a bug, and the target aborts so libFuzzer

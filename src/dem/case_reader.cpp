@@ -89,7 +89,7 @@ RunConfig read_run_config(io::TableReader root) {
   {
     io::TableReader e = root.table("engine");
     c.dt = e.real("dt_s", io::Range::non_negative(), 0.0);
-    c.dt_fraction = e.real("dt_fraction", io::Range(0.0, 0.2, true, false), 0.02);
+    c.dt_fraction = e.real("dt_fraction", io::Range{0.0, 0.2, true, false}, 0.02);
     c.skin = e.real("skin_mm", io::Range::non_negative(), 0.0) * 1e-3;
     c.threads = static_cast<int>(e.integer("threads", 0, 256, 0));
     e.finish();
@@ -117,7 +117,7 @@ RunConfig read_run_config(io::TableReader root) {
     p.servo_gain = t.real("servo_gain_m_per_s_per_kpa", io::Range::non_negative(), 0.0) * 1e-3;
     p.approach_speed = t.real("approach_speed_m_per_s", io::Range::non_negative(), 0.0);
     p.approach_solid_fraction =
-        t.real("approach_solid_fraction", io::Range(0.0, 0.74, true, false), 0.0);
+        t.real("approach_solid_fraction", io::Range{0.0, 0.74, true, false}, 0.0);
     p.servo_relaxation = t.real("servo_relaxation_tc", io::Range::positive(), 50.0);
     p.stress_tolerance = t.real("stress_tolerance", io::Range::open(0, 1), 0.02);
     p.static_speed = t.real("static_speed_m_per_s", io::Range::positive(), 1e-8);

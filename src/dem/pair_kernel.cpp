@@ -21,23 +21,39 @@ constexpr std::size_t geometry_chunk = 1024;
 // Only the functions defined between push and pop are compiled for AVX2 / AVX-512; inline
 // functions from the headers above keep the baseline target (no AVX code can leak into the
 // rest of the binary through a shared inline definition).
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
 #pragma GCC push_options
 #pragma GCC target("avx2")
+#endif
 #define LIQUEFY_LANES 4
 #define LIQUEFY_LANES_NS lanes4
 #include "dem/pair_kernel_lanes.inc"
 #undef LIQUEFY_LANES
 #undef LIQUEFY_LANES_NS
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif
 
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx512f"))), apply_to = function)
+#else
 #pragma GCC push_options
 #pragma GCC target("avx512f")
+#endif
 #define LIQUEFY_LANES 8
 #define LIQUEFY_LANES_NS lanes8
 #include "dem/pair_kernel_lanes.inc"
 #undef LIQUEFY_LANES
 #undef LIQUEFY_LANES_NS
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif
 
 bool pair_kernel_supported(PairKernel kernel) {
   switch (kernel) {

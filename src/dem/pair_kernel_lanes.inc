@@ -88,6 +88,23 @@ inline void store3(double* base, const std::uint32_t* index, std::size_t offset,
 // doubles in one register, stored whole; the ninth is stored alone. 24 shuffles and 16
 // stores instead of 72 lane extractions and stores.
 inline void store_histories(double* hist, const std::uint32_t* p, const vd (&r)[8], vd last) {
+#if defined(__clang__)
+  // clang has no __builtin_shuffle; __builtin_shufflevector with the same constant lane
+  // indices is the same permutation (the `fuzz` preset compiles the DEM reader with clang).
+  vd u[8], v[8], t[8];
+  for (int k = 0; k < 8; k += 2) {
+    u[k] = __builtin_shufflevector(r[k], r[k + 1], 0, 8, 2, 10, 4, 12, 6, 14);
+    u[k + 1] = __builtin_shufflevector(r[k], r[k + 1], 1, 9, 3, 11, 5, 13, 7, 15);
+  }
+  for (int k : {0, 1, 4, 5}) {
+    v[k] = __builtin_shufflevector(u[k], u[k + 2], 0, 1, 8, 9, 4, 5, 12, 13);
+    v[k + 2] = __builtin_shufflevector(u[k], u[k + 2], 2, 3, 10, 11, 6, 7, 14, 15);
+  }
+  for (int k = 0; k < 4; ++k) {
+    t[k] = __builtin_shufflevector(v[k], v[k + 4], 0, 1, 2, 3, 8, 9, 10, 11);
+    t[k + 4] = __builtin_shufflevector(v[k], v[k + 4], 4, 5, 6, 7, 12, 13, 14, 15);
+  }
+#else
   const vm lo1 = {0, 8, 2, 10, 4, 12, 6, 14}, hi1 = {1, 9, 3, 11, 5, 13, 7, 15};
   const vm lo2 = {0, 1, 8, 9, 4, 5, 12, 13}, hi2 = {2, 3, 10, 11, 6, 7, 14, 15};
   const vm lo4 = {0, 1, 2, 3, 8, 9, 10, 11}, hi4 = {4, 5, 6, 7, 12, 13, 14, 15};
@@ -104,6 +121,7 @@ inline void store_histories(double* hist, const std::uint32_t* p, const vd (&r)[
     t[k] = __builtin_shuffle(v[k], v[k + 4], lo4);
     t[k + 4] = __builtin_shuffle(v[k], v[k + 4], hi4);
   }
+#endif
   // t[l] is pair l's record: u pairs lanes (l, l+1), v lanes (l, l+2), t lanes (l, l+4).
   for (int l = 0; l < 8; ++l) {
     double* record = hist + std::size_t{p[l]} * 9;
