@@ -3,6 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -17,16 +22,19 @@ namespace {
 
 using namespace liquefy;
 
-/// "initial liquefaction at N = 5.5, γ_SA = 3 % at N = 8, final r_u = 0.99" for the last
-/// cyclic stage (or the last stage): what an engineer reads first.
-std::string headline(const lab::LabCase& lab_case, const lab::TestResult& result) {
+/// "initial liquefaction at N = 5.5, γ_SA = 3 % at N = 8, final r_u = 0.99, min p′ = 1.2 kPa"
+/// for the last cyclic stage; for a test without one, the last stage's end state (q, ε_a, ε_v
+/// drained; q, p′, r_u undrained): what an engineer reads first.
+std::string headline(const lab::LabCase& lab_case, const lab::TestResult& result,
+                     const std::map<std::string, double>& quantities) {
   if (result.stages.empty()) return {};
   std::size_t k = result.stages.size() - 1;
   for (std::size_t i = 0; i < result.stages.size() && i < lab_case.test.stages.size(); ++i) {
     if (lab_case.test.stages[i].cyclic()) k = i;
   }
   const lab::StageMetrics& m = result.stages[k];
-  const bool cyclic = k < lab_case.test.stages.size() && lab_case.test.stages[k].cyclic();
+  const bool known = k < lab_case.test.stages.size();
+  const bool cyclic = known && lab_case.test.stages[k].cyclic();
   std::vector<std::string> parts;
   if (cyclic) {
     parts.push_back(m.cycles_to_liquefaction
@@ -41,9 +49,27 @@ std::string headline(const lab::LabCase& lab_case, const lab::TestResult& result
                           ? fmt::format("{} = 3 % at N = {:g}", name, *m.cycles_to_amplitude[i])
                           : fmt::format("{} < 3 %", name));
     }
+    parts.push_back(fmt::format("final r_u = {:.3g}", m.final_ru));
+    parts.push_back(fmt::format("min p′ = {:.4g} kPa", m.min_p * 1e-3));
+  } else {
+    auto final_value = [&](const char* column) -> std::optional<double> {
+      const auto it = quantities.find(fmt::format("stage.{}.final.{}", k, column));
+      if (it == quantities.end()) return std::nullopt;
+      return it->second;
+    };
+    const bool drained = known && lab_case.test.stages[k].drainage == lab::Drainage::drained;
+    if (const auto q = final_value("q_kpa"))
+      parts.push_back(fmt::format("final q = {:.4g} kPa", *q));
+    if (drained) {
+      if (const auto a = final_value("eps_a"))
+        parts.push_back(fmt::format("ε_a = {:.3g} %", 100 * *a));
+      if (const auto v = final_value("eps_v"))
+        parts.push_back(fmt::format("ε_v = {:.3g} %", 100 * *v));
+    } else {
+      if (const auto p = final_value("p_kpa")) parts.push_back(fmt::format("p′ = {:.4g} kPa", *p));
+      parts.push_back(fmt::format("r_u = {:.3g}", m.final_ru));
+    }
   }
-  parts.push_back(fmt::format("final r_u = {:.3g}", m.final_ru));
-  parts.push_back(fmt::format("p′ = {:.4g} kPa", m.min_p * 1e-3));
   std::string text;
   for (const auto& p : parts) text += (text.empty() ? "" : ", ") + p;
   return text;
@@ -68,9 +94,8 @@ void run_single(app::RunContext& ctx, const lab::LabCase& lab_case) {
   hooks.on_progress = [&](double fraction) { progress.update(100.0 * fraction); };
   hooks.cancelled = [] { return cancel::requested(); };
   const lab::RunOutput output = lab::run_case(lab_case, ctx.out_dir, hooks);
-  const std::string summary_line = headline(lab_case, output.result);
-  progress.finish((output.result.cancelled ? "interrupted" : "done") +
-                  (summary_line.empty() ? "" : ": " + summary_line));
+  progress.finish(output.result.cancelled ? "interrupted" : "done");
+  ctx.headline = headline(lab_case, output.result, output.quantities);
   ctx.quantities.insert(output.quantities.begin(), output.quantities.end());
   nlohmann::json summary;
   summary["model"] = lab_case.model_label;
@@ -158,6 +183,33 @@ void add_sweep_trends(const std::vector<lab::SweepMember>& members,
   }
 }
 
+/// "3 of 3 members ok; initial liquefaction at N = 12.5 / 6 / – (member 0 / 1 / 2)", the
+/// last stage with a cycles_to_liquefaction in each member.
+std::string sweep_headline(const std::vector<lab::SweepMember>& members) {
+  const auto ok = std::count_if(members.begin(), members.end(), [](const lab::SweepMember& m) {
+    return std::string_view(m.status()) == "ok";
+  });
+  std::string text = fmt::format("{} of {} members ok", ok, members.size());
+  std::vector<std::string> cycles;
+  bool any = false;
+  for (const auto& member : members) {
+    std::optional<double> n;
+    for (int k = 0; member.quantities.count(fmt::format("stage.{}.steps", k)) > 0; ++k) {
+      const auto it = member.quantities.find(fmt::format("stage.{}.cycles_to_liquefaction", k));
+      if (it != member.quantities.end()) n = it->second;
+    }
+    any = any || n.has_value();
+    cycles.push_back(n ? fmt::format("{:g}", *n) : "–");
+  }
+  if (!any) return text;
+  std::string list, indices;
+  for (std::size_t i = 0; i < cycles.size(); ++i) {
+    list += (i == 0 ? "" : " / ") + cycles[i];
+    indices += (i == 0 ? "" : " / ") + std::to_string(i);
+  }
+  return text + fmt::format("; initial liquefaction at N = {} (member {})", list, indices);
+}
+
 void run_sweep(app::RunContext& ctx, const std::vector<lab::SweepAxis>& axes) {
   lab::SweepOptions options;
   options.quiet = ctx.quiet;
@@ -203,6 +255,7 @@ void run_sweep(app::RunContext& ctx, const std::vector<lab::SweepAxis>& axes) {
   summary["notes"] = notes;
   summary["sweep"] = "sweep.csv";
   ctx.quantities["members"] = static_cast<double>(members.size());
+  ctx.headline = sweep_headline(members);
   ctx.manifest.result_type = "lab_sweep";
   ctx.manifest.extra_json = summary.dump();
   if (!failures.empty()) {

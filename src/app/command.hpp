@@ -34,6 +34,9 @@ struct RunContext {
   /// Warnings the handler found beyond the case file's own (e.g. of sweep members); they go
   /// to run.json with the case file's.
   std::vector<std::string> warnings;
+  /// The results an engineer reads first ("initial liquefaction at N = 5.5, final r_u =
+  /// 0.99"): the runner's final line ends with it.
+  std::string headline;
 };
 
 /// `liquefy <name> CASE.toml [--set key=value]... [--out DIR] [--quiet]`

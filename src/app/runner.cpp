@@ -538,10 +538,11 @@ CaseRunOutcome run_case(const CaseCommand& command, const CaseRunRequest& reques
   }
   if (!request.quiet) {
     const std::size_t n = manifest.warnings.size();
-    out << fmt::format("{}: {} in {:.2f} s{}, results in {}\n", command.name,
+    out << fmt::format("{}: {} in {:.2f} s{}, results in {}{}\n", command.name,
                        io::to_string(outcome.status), outcome.wall_seconds,
                        n == 0 ? "" : fmt::format(", {} warning{} (run.json)", n, n == 1 ? "" : "s"),
-                       outcome.out_dir.string());
+                       outcome.out_dir.string(),
+                       context.headline.empty() ? "" : " — " + context.headline);
   }
   return outcome;
 }

@@ -87,6 +87,11 @@ class TestRunner {
       stage_index_ = static_cast<int>(k);
       result_.stages.push_back(run_stage(test_.stages[k]));
       if (hooks_.on_stage) hooks_.on_stage(result_.stages.back());
+      // Within a stage progress is reported every 256 steps; its end is reported always, so a
+      // finished run reads 100 % (not the last sample's share).
+      if (hooks_.on_progress && !result_.cancelled) {
+        hooks_.on_progress(static_cast<double>(k + 1) / static_cast<double>(test_.stages.size()));
+      }
     }
     result_.final_state = state_;
     result_.steps = step_;
@@ -378,8 +383,19 @@ class TestRunner {
       double fraction_done = 0.0;
       if (stage.cyclic()) {
         fraction_done = metrics.half_cycles() / (2.0 * std::max(stage.max_cycles, 1));
-      } else if (stage.target_strain) {
-        fraction_done = magnitude / std::max(*stage.target_strain, 1e-300);
+      } else {
+        if (stage.target_strain) {
+          fraction_done = magnitude / std::max(*stage.target_strain, 1e-300);
+        }
+        if (stage.target_q) {
+          // q from its stage-start value towards the target (either way).
+          const double from = controlled_stress(stage, start_stress);
+          const double span = *stage.target_q - from;
+          if (span != 0.0) {
+            fraction_done =
+                std::max(fraction_done, (controlled_stress(stage, current_stress()) - from) / span);
+          }
+        }
       }
       // The stage ends at whichever stop criterion comes first (usually long before
       // max_cycles): the progress, and so the ETA, follows the one nearest to its end.
@@ -387,6 +403,10 @@ class TestRunner {
         fraction_done = std::max(fraction_done, magnitude / *stage.stop.gamma_sa);
       if (stage.stop.axial_strain) {
         fraction_done = std::max(fraction_done, std::abs(relative(kZZ)) / *stage.stop.axial_strain);
+      }
+      if (stage.stop.gamma_da) {
+        fraction_done =
+            std::max(fraction_done, metrics.running_double_amplitude() / *stage.stop.gamma_da);
       }
       if (stage.stop.ru) fraction_done = std::max(fraction_done, ru_ / *stage.stop.ru);
       if (stage.stop.l && (step_ & 255) == 0) {

@@ -2,6 +2,7 @@
 // not read, typos hidden behind other messages, out-of-range and non-finite values, a missing
 // stage type, suspicious states, checks on quantities that do not exist, sweep members'
 // run.json, and Ctrl-C through `timeout -s INT` on single runs, sweeps and DEM runs.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -116,6 +117,49 @@ TEST_F(LabCli, CheckOnAQuantityThatDoesNotExistListsTheAvailableOnes) {
   const std::string unreached =
       "[[check]]\nname = \"3 %\"\nquantity = \"stage.0.cycles_to_gamma_sa_3pct\"\nmin = 1\n";
   EXPECT_EQ(lab(dss_case("csr = 0.05\nmax_cycles = 1\n", unreached)).exit_code, 3);
+}
+
+/// The last line of a process's stdout.
+std::string last_line(const std::string& text) {
+  const std::string trimmed = text.substr(0, text.find_last_not_of('\n') + 1);
+  return trimmed.substr(trimmed.find_last_of('\n') + 1);
+}
+
+TEST_F(LabCli, FinalLineGivesTheHeadlineMetricsAndProgressEndsAtFullPercent) {
+  // Loose enough to liquefy within kShort's 3 cycles (e = 0.8 no longer reaches CSR 0.2 in its
+  // first half-cycle with the preset's low-stress cut-off).
+  const ProcessResult cyclic = lab(dss_case("csr = 0.2\n", "", "void_ratio = 0.7\n"));
+  ASSERT_EQ(cyclic.exit_code, 0) << cyclic.err;
+  const std::string line = last_line(cyclic.out);
+  EXPECT_EQ(line.rfind("lab: ok in ", 0), 0u) << line;
+  const auto stage = read_json(out / "metrics.json")["stages"][0];
+  const std::string liquefaction =
+      stage["cycles_to_initial_liquefaction"].is_null()
+          ? fmt::format("no initial liquefaction in N = {:g}", stage["cycles"].get<double>())
+          : fmt::format("initial liquefaction at N = {:g}",
+                        stage["cycles_to_initial_liquefaction"].get<double>());
+  EXPECT_NE(line.find("results in " + out.string() + " — " + liquefaction), std::string::npos)
+      << line;
+  EXPECT_NE(line.find(fmt::format("final r_u = {:.3g}", stage["final_r_u"].get<double>())),
+            std::string::npos)
+      << line;
+  // The progress line's end (stdout is no terminal: one plain line) reads 100 %.
+  EXPECT_NE(cyclic.out.find("100.0% (100/100 %)"), std::string::npos) << cyclic.out;
+  EXPECT_NE(cyclic.out.find("[done]"), std::string::npos) << cyclic.out;
+
+  const ProcessResult drained =
+      lab("[material]\npreset = \"ottawa-f65\"\n[initial]\np0_kpa = 100\nvoid_ratio = 0.6\n"
+          "[[stage]]\ntype = \"triaxial\"\ndrainage = \"drained\"\nstrain_increment = 1e-4\n"
+          "target_axial_strain = 0.01\n");
+  ASSERT_EQ(drained.exit_code, 0) << drained.err;
+  EXPECT_TRUE(contains_regex(last_line(drained.out),
+                             " — final q = [0-9.]+ kPa, ε_a = 1 %, ε_v = -?[0-9.e-]+ %$"))
+      << drained.out;
+
+  const ProcessResult sweep =
+      lab(dss_case("csr = 0.2\n", "[sweep]\n\"stage.0.csr\" = [0.15, 0.25]\n"));
+  ASSERT_EQ(sweep.exit_code, 0) << sweep.err;
+  EXPECT_NE(last_line(sweep.out).find(" — 2 of 2 members ok"), std::string::npos) << sweep.out;
 }
 
 TEST_F(LabCli, EachSweepMemberRecordsItsOwnResolvedCase) {

@@ -230,6 +230,68 @@ TEST(LabProtocols, StopMetOnTheReversalStepBelongsToTheHalfCycleItCloses) {
   }
 }
 
+/// The progress values a run reports (RunHooks::on_progress).
+std::vector<double> progress_of(const LabTest& test) {
+  std::vector<double> values;
+  RunHooks hooks;
+  hooks.on_progress = [&values](double f) { values.push_back(f); };
+  (void)run_test(test, hooks);
+  return values;
+}
+
+void expect_monotone_to_one(const std::vector<double>& values) {
+  ASSERT_FALSE(values.empty());
+  for (std::size_t i = 1; i < values.size(); ++i) EXPECT_GE(values[i], values[i - 1]) << i;
+  EXPECT_EQ(values.back(), 1.0) << "a finished run reads 100 %";
+}
+
+TEST(LabProtocols, ProgressFollowsTheStopCriterionNotMaxCycles) {
+  LabTest test = elastic_test(isotropic(100e3));
+  Stage stage;
+  stage.type = StageType::torsional;
+  stage.drainage = Drainage::drained;
+  stage.strain_amplitude = 0.004;
+  stage.max_cycles = 1000;  // N / max_cycles would read 0.05 % at the end
+  stage.strain_increment = 1e-5;
+  stage.stop.gamma_da = 0.0079;  // after 400 + 790 steps
+  test.stages = {stage};
+  const std::vector<double> values = progress_of(test);
+  expect_monotone_to_one(values);
+  // Samples at steps 256, 512, 768, 1024; at 1024 γ = 0.4 % − 0.624 % and the running double
+  // amplitude is 0.624 % of 0.79 %.
+  ASSERT_EQ(values.size(), 5u);
+  EXPECT_NEAR(values[3], 0.00624 / 0.0079, 1e-9);
+}
+
+TEST(LabProtocols, ProgressOfAStressTargetFollowsQ) {
+  LabTest test = elastic_test(isotropic(100e3));
+  Stage stage;
+  stage.type = StageType::triaxial;
+  stage.drainage = Drainage::drained;
+  stage.strain_increment = 1e-5;
+  stage.target_q = testing::young() * 1e-2;  // q = E ε_a: 1000 steps
+  test.stages = {stage};
+  const std::vector<double> values = progress_of(test);
+  expect_monotone_to_one(values);
+  ASSERT_EQ(values.size(), 4u);  // steps 256, 512, 768 and the end
+  EXPECT_NEAR(values[0], 0.256, 1e-6);
+  EXPECT_NEAR(values[2], 0.768, 1e-6);
+}
+
+TEST(LabProtocols, EveryStageEndIsReportedSoAFinishedRunReadsFullProgress) {
+  // 100 + 100 steps: no in-stage sample (every 256 steps) at all, examples/lab/15's case.
+  LabTest test = elastic_test(isotropic(100e3));
+  Stage stage;
+  stage.type = StageType::triaxial;
+  stage.drainage = Drainage::drained;
+  stage.strain_increment = 1e-5;
+  stage.target_strain = 1e-3;
+  test.stages = {stage, stage};
+  const std::vector<double> values = progress_of(test);
+  expect_monotone_to_one(values);
+  EXPECT_EQ(values, (std::vector<double>{0.5, 1.0}));
+}
+
 TEST(LabProtocols, DoubleAmplitudeStopsACyclicStage) {
   LabTest test = elastic_test(isotropic(100e3));
   Stage stage;
