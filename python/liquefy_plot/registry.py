@@ -15,7 +15,8 @@ class PlotError(Exception):
 
 @dataclass(frozen=True)
 class Figure:
-    """One figure: ``make(results_dir: Path) -> matplotlib.figure.Figure``; saved as name.png."""
+    """One figure: ``make(results_dir: Path) -> matplotlib.figure.Figure``, saved as name.png,
+    or None when the figure does not apply to that run (no file is written)."""
 
     name: str
     make: Callable

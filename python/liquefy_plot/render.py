@@ -39,27 +39,51 @@ def _save(fig, out_dir, name):
 
 def overlay(figures, labels):
     """One figure with the lines of every member figure, axis by axis, one colour and one
-    legend entry per member. Member figures must share their layout (same function)."""
-    first = figures[0]
+    legend entry per member. Member figures must share their layout (same function); a
+    member whose figure does not apply (None) is left out, and None is returned when none
+    applies. Reference lines (gid "reference": a material's critical-state line) keep their
+    own style and are drawn once per label. The title is the members' case title
+    (``fig.liquefy_title``) when they set one."""
+    pairs = [(fig, label) for fig, label in zip(figures, labels) if fig is not None]
+    if not pairs:
+        return None
+    first = pairs[0][0]
     combined = plt.figure(figsize=first.get_size_inches())
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    title = getattr(first, "liquefy_title", None)
+    if title:
+        combined.suptitle(title, fontsize=9)
     for index, template in enumerate(first.axes):
         ax = combined.add_axes(template.get_position())
         ax.set_xlabel(template.get_xlabel())
         ax.set_ylabel(template.get_ylabel())
-        ax.set_title(template.get_title())
+        ax.set_title(template.get_title(), fontsize=9)
         ax.set_xscale(template.get_xscale())
         ax.set_yscale(template.get_yscale())
-        for member, (fig, label) in enumerate(zip(figures, labels)):
+        references = set()
+        for member, (fig, label) in enumerate(pairs):
             if index >= len(fig.axes):
                 continue
-            for n, line in enumerate(fig.axes[index].get_lines()):
+            data_lines = 0
+            for line in fig.axes[index].get_lines():
+                if line.get_gid() == "reference":
+                    # Once per label; unlabelled ones (an extension branch) once per member.
+                    key = line.get_label()
+                    if key in references:
+                        continue
+                    if not key.startswith("_"):
+                        references.add(key)
+                    ax.plot(*line.get_data(), color=line.get_color(),
+                            linestyle=line.get_linestyle(), linewidth=line.get_linewidth(),
+                            label=key, gid="reference")
+                    continue
                 ax.plot(*line.get_data(), color=colours[member % len(colours)],
                         linestyle=line.get_linestyle(), marker=line.get_marker(),
-                        label=label if n == 0 else "_nolegend_")
+                        label=label if data_lines == 0 else "_nolegend_")
+                data_lines += 1
         if ax.get_lines():
             ax.legend()
-    for fig in figures:
+    for fig, _ in pairs:
         plt.close(fig)
     return combined
 
@@ -105,7 +129,10 @@ def render(results_dir, out_dir=None):
     written, failures = [], []
     for name, make in jobs:
         try:
-            written.append(_save(make(), out_dir, name))
+            fig = make()
+            if fig is None:  # the figure does not apply to this run (r_u of a drained test)
+                continue
+            written.append(_save(fig, out_dir, name))
         except PlotError as e:
             failures.append(f"figure {name}: {e}")
         except Exception as e:  # a figure's own bug must not hide the other figures

@@ -38,3 +38,13 @@ def plot_columns(ax, table, x, y, **kwargs):
     ax.set_xlabel(axis_label(x))
     ax.set_ylabel(axis_label(y))
     return line
+
+
+def plain_log(axis):
+    """A log-scaled axis (ax.xaxis or ax.yaxis) read as plain numbers: 1, 2, 5, 10, 20, 50 ...
+    at the majors (not 10^0, 2x10^2), unlabelled minors."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    axis.set_minor_formatter(NullFormatter())

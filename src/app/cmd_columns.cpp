@@ -49,8 +49,10 @@ std::vector<ResultFile> result_files() {
   }
   return {
       {"lab: `results.csv`",
-       "One row per recorded step (every step, or every n-th with `[output] every = n`; "
-       "reversals and stage ends always), from the initial state (step 0).",
+       "One row per recorded step, from the initial state (step 0): by default a step where a "
+       "strain component moved 5e-6 or a stress component 0.1 kPa since the last row (every "
+       "step at the default increment), or as `[output]` says (docs/lab.md); reversals, the "
+       "step r_u first reaches its threshold, unreliable steps and stage ends always.",
        lab::results_column_docs()},
       {"lab sweeps: `sweep.csv`",
        "One row per member, in member order; a member that did not complete has empty "

@@ -502,7 +502,15 @@ LabCase read_lab_case(io::TableReader& root) {
     solver->finish();
   }
   if (auto output = root.optional_table("output")) {
-    lab_case.output.every = output->integer("every", 1, 1'000'000'000, 1);
+    // The defaults (by change) hold only when [output] sets none of the criteria: a criterion
+    // given replaces them, so `every = 10` alone keeps every 10th step and the events.
+    output->expect_keys({"every", "strain_change", "stress_change_kpa"});
+    if (output->has("every") || output->has("strain_change") || output->has("stress_change_kpa")) {
+      lab_case.output.every = output->integer("every", 0, 1'000'000'000, 0);
+      lab_case.output.strain_change = output->real("strain_change", io::Range::non_negative(), 0.0);
+      lab_case.output.stress_change =
+          output->real("stress_change_kpa", io::Range::non_negative(), 0.0) * 1e3;
+    }
     output->finish();
   }
   if (auto iso = root.optional_table("iso_error")) {

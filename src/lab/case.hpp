@@ -13,8 +13,14 @@
 
 namespace liquefy::lab {
 
+/// Which steps results.csv keeps ([output]; StepDecimator applies it). Always: step 0, every
+/// reversal, every step a stage's r_u first reaches its r_u_threshold, every unreliable step
+/// and the last step of each stage. Besides those, a step when one of the set criteria holds.
 struct OutputOptions {
-  long every = 1;  ///< write every n-th step to results.csv (reversals and stage ends always)
+  long every = 0;               ///< every n-th step (0: not a criterion)
+  double strain_change = 5e-6;  ///< a strain component moved this much since the last row (0: off)
+  double stress_change =
+      100.0;  ///< [Pa] a stress component moved this much since the last row (0: off)
 };
 
 struct LabCase {

@@ -360,13 +360,43 @@ void add_metric_quantities(const std::vector<StageMetrics>& stages,
   if (!stages.empty()) q["final.l"] = stages.back().final_l;
 }
 
+StepDecimator::StepDecimator(const LabCase& lab_case, std::function<void(const StepRecord&)> write)
+    : options_(lab_case.output), write_(std::move(write)) {
+  for (const Stage& stage : lab_case.test.stages)
+    ru_thresholds_.push_back(stage.metrics.ru_threshold);
+}
+
+bool StepDecimator::keep(const StepRecord& r) {
+  // The event is noted whatever else keeps the step.
+  const bool liquefied = r.stage != liquefied_stage_ && r.stage >= 0 &&
+                         static_cast<std::size_t>(r.stage) < ru_thresholds_.size() &&
+                         r.ru >= ru_thresholds_[static_cast<std::size_t>(r.stage)];
+  if (liquefied) liquefied_stage_ = r.stage;
+  if (!last_written_ || r.step == 0 || r.reversal || r.unreliable || liquefied) return true;
+  if (options_.every > 0 && r.step % options_.every == 0) return true;
+  // A relative slack so that a change equal to the threshold (a fixed increment) is not lost
+  // to the round-off of differencing accumulated strains.
+  constexpr double slack = 1.0 - 1e-9;
+  if (options_.strain_change > 0.0 &&
+      (r.strain - last_written_->strain).cwiseAbs().maxCoeff() >= slack * options_.strain_change) {
+    return true;
+  }
+  return options_.stress_change > 0.0 &&
+         (r.stress - last_written_->stress).cwiseAbs().maxCoeff() >= slack * options_.stress_change;
+}
+
+void StepDecimator::write(const StepRecord& r) {
+  write_(r);
+  last_written_ = r;
+}
+
 void StepDecimator::record(const StepRecord& r) {
   if (pending_ && pending_->stage != r.stage) {
-    write_(*pending_);
+    write(*pending_);
     pending_.reset();
   }
-  if (r.step == 0 || r.reversal || r.step % every_ == 0) {
-    write_(r);
+  if (keep(r)) {
+    write(r);
     pending_.reset();
   } else {
     pending_ = r;
@@ -374,7 +404,7 @@ void StepDecimator::record(const StepRecord& r) {
 }
 
 void StepDecimator::close() {
-  if (pending_) write_(*pending_);
+  if (pending_) write(*pending_);
   pending_.reset();
 }
 
@@ -388,7 +418,7 @@ RunOutput run_lab_case(const LabCase& lab_case, const std::filesystem::path* dir
     std::filesystem::create_directories(*dir);
     csv.emplace(*dir / "results.csv", results_columns());
   }
-  StepDecimator recorder(lab_case.output.every, [&csv](const StepRecord& r) {
+  StepDecimator recorder(lab_case, [&csv](const StepRecord& r) {
     if (csv) csv->row(results_row(r));
   });
   ColumnStatistics statistics;
@@ -408,6 +438,9 @@ RunOutput run_lab_case(const LabCase& lab_case, const std::filesystem::path* dir
   metrics["model"] = lab_case.model_label;
   metrics["model_name"] = std::string(material::model_name(lab_case.test.model));
   metrics["columns"] = results_columns();
+  // The parameters as used (a sweep member's run.json has none): plots draw the material's
+  // critical-state lines from them.
+  metrics["material"] = material::material_json(lab_case.material);
   RunOutput output;
   auto write_metrics = [&](const std::vector<StageMetrics>& stages) {
     nlohmann::json list = nlohmann::json::array();

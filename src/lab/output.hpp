@@ -26,19 +26,27 @@ std::vector<std::string> quantity_names(const LabCase& lab_case);
 /// One results.csv row for a step record (same order as results_columns()).
 std::vector<double> results_row(const StepRecord& record);
 
-/// The steps results.csv keeps (`[output] every = n`): every n-th step, every reversal and the
-/// last step of each stage, handed to `write` in order. close() writes a pending stage end.
+/// The steps results.csv keeps (`[output]`, OutputOptions): the events (step 0, reversals, the
+/// step each stage's r_u first reaches its r_u_threshold, unreliable steps, each stage's last
+/// step) and the steps the criteria select — every n-th step, or a strain or stress component
+/// moved by the set change since the last row — handed to `write` in order. close() writes a
+/// pending stage end.
 class StepDecimator {
  public:
-  StepDecimator(long every, std::function<void(const StepRecord&)> write)
-      : every_(every), write_(std::move(write)) {}
+  StepDecimator(const LabCase& lab_case, std::function<void(const StepRecord&)> write);
   void record(const StepRecord& record);
   void close();
 
  private:
-  long every_;
+  bool keep(const StepRecord& record);
+  void write(const StepRecord& record);
+
+  OutputOptions options_;
+  std::vector<double> ru_thresholds_;  ///< per stage
   std::function<void(const StepRecord&)> write_;
   std::optional<StepRecord> pending_;
+  std::optional<StepRecord> last_written_;
+  int liquefied_stage_ = -1;  ///< the last stage whose r_u reached its threshold
 };
 
 struct RunOutput {

@@ -109,7 +109,7 @@ py::dict run_single(io::CaseFile& file, const lab::LabCase& lab_case, const std:
   const std::string result_type = lab_case.iso_error ? "lab_iso_error" : "lab";
   const std::size_t columns = lab::results_columns().size();
   std::vector<double> rows;
-  lab::StepDecimator decimator(lab_case.output.every, [&rows](const lab::StepRecord& r) {
+  lab::StepDecimator decimator(lab_case, [&rows](const lab::StepRecord& r) {
     const std::vector<double> row = lab::results_row(r);
     rows.insert(rows.end(), row.begin(), row.end());
   });

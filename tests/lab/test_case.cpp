@@ -186,6 +186,26 @@ TEST(LabCase, NonPositiveCsrNamesTheKey) {
   EXPECT_EQ(input_failure(kDss, {"stage.0.csr=-0.1"}).context().key, "stage.0.csr");
 }
 
+TEST(LabCase, OutputCriteriaGivenReplaceTheDefaults) {
+  const OutputOptions defaults = parse(kDss).output;
+  EXPECT_EQ(defaults.every, 0);
+  EXPECT_DOUBLE_EQ(defaults.strain_change, 5e-6);
+  EXPECT_DOUBLE_EQ(defaults.stress_change, 100.0);
+  const OutputOptions every = parse(kDss + "[output]\nevery = 10\n").output;
+  EXPECT_EQ(every.every, 10);
+  EXPECT_EQ(every.strain_change, 0.0);
+  EXPECT_EQ(every.stress_change, 0.0);
+  const OutputOptions change = parse(kDss + "[output]\nstress_change_kpa = 0.5\n").output;
+  EXPECT_EQ(change.every, 0);
+  EXPECT_EQ(change.strain_change, 0.0);
+  EXPECT_DOUBLE_EQ(change.stress_change, 500.0);
+  const Error typo = input_failure(kDss + "[output]\nstrain_chnge = 1e-5\n");
+  EXPECT_EQ(typo.context().key, "output.strain_chnge");
+  EXPECT_NE(std::string(typo.what()).find("strain_change"), std::string::npos) << "did you mean";
+  EXPECT_EQ(input_failure(kDss + "[output]\nstrain_change = -1e-5\n").context().key,
+            "output.strain_change");
+}
+
 TEST(LabCase, UnknownPresetAndParameterNameTheKey) {
   const Error preset = input_failure(kDss, {"material.preset=\"ottawa\""});
   EXPECT_EQ(preset.context().key, "material.preset");

@@ -11,7 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from liquefy_plot.registry import Figure, PlotError
-from liquefy_plot.style import new_figure, plot_columns
+from liquefy_plot.style import new_figure, plain_log
+
+from liquefy_plot.figures.lab import LABELS, STRAINS  # one label style for lab figures
 
 
 def _rows(results_dir):
@@ -40,17 +42,10 @@ def _axes(rows):
     return swept
 
 
-def _note(text):
-    fig, ax = new_figure()
-    ax.axis("off")
-    ax.text(0.5, 0.5, text, ha="center", va="center")
-    return fig
-
-
 def _csr_n(results_dir, criterion, title):
     rows = _rows(results_dir)
     if not any(key.endswith(".csr") for key in rows[0]):
-        return _note("this sweep has no stage.N.csr axis: no CSR-N curve")
+        return None  # no CSR axis: no CSR-N curve (no placeholder figure)
     csr_key = _csr_key(rows)
     stage = csr_key.split(".")[1]
     others = [k for k in _axes(rows) if k != csr_key and not k.startswith("stage.")]
@@ -71,12 +66,19 @@ def _csr_n(results_dir, criterion, title):
             ax.plot(reached[missing], csr[missing], marker=">", linestyle="none",
                     markerfacecolor="none", color=line.get_color(),
                     label="_nolegend_")
-    ax.set_xscale("log")
-    ax.set_xlabel("N (cycles)")
+    _log_cycles_axis(ax)
+    ax.set_xlabel("$N$ [cycles]")
     ax.set_ylabel("CSR")
-    ax.set_title(title + " (open: not reached within the run)")
+    ax.set_title(title + " (open: not reached within the run)", fontsize=9)
     ax.legend()
     return fig
+
+
+def _log_cycles_axis(ax):
+    """N on a log axis read as numbers (1, 2, 5, 10, 20, 50 ...), not as powers of ten."""
+    ax.set_xscale("log")
+    plain_log(ax.xaxis)
+    ax.grid(True, which="minor", alpha=0.15)
 
 
 def csr_n(results_dir):
@@ -94,7 +96,7 @@ def side_by_side(results_dir):
 
     rows = _rows(results_dir)
     if len(rows) > 4:
-        return _note(f"{len(rows)} members: side-by-side panels are drawn for up to 4")
+        return None  # side-by-side panels are drawn for up to 4 members
     swept = _axes(rows)
     fig, axes = new_figure(2, len(rows), sharex="row", sharey="row", squeeze=False)
     for column, row in enumerate(rows):
@@ -103,8 +105,10 @@ def side_by_side(results_dir):
         shear = any(s.get("type") in ("simple_shear", "torsional") for s in metrics["stages"])
         x_path, y_path = ("sig_zz_kpa", "tau_xz_kpa") if shear else ("p_kpa", "q_kpa")
         x_loop, y_loop = ("gamma_xz", "tau_xz_kpa") if shear else ("eps_a", "q_kpa")
-        plot_columns(axes[0][column], table, x_path, y_path)
-        plot_columns(axes[1][column], table, x_loop, y_loop)
+        for ax, (x, y) in ((axes[0][column], (x_path, y_path)), (axes[1][column], (x_loop, y_loop))):
+            ax.plot(table[x] * (100.0 if x in STRAINS else 1.0), table[y])
+            ax.set_xlabel(LABELS[x])
+            ax.set_ylabel(LABELS[y])
         label = ", ".join(f"{k} = {row[k]}" for k in swept) or row["folder"]
         axes[0][column].set_title(f"{row['model']}\n{label}")
     return fig
@@ -119,7 +123,7 @@ def iso_error_maps(results_dir):
     rows = _rows(results_dir)
     folders = [r for r in rows if (Path(results_dir) / r["folder"] / "iso_error.csv").is_file()]
     if not folders:
-        return _note("no member has an iso-error map")
+        return None  # no member has an iso-error map
     spec = importlib.util.spec_from_file_location(
         "liquefy_plot.figures.lab_iso_error", Path(__file__).with_name("lab_iso_error.py"))
     module = importlib.util.module_from_spec(spec)
