@@ -126,6 +126,7 @@ RunConfig read_run_config(io::TableReader root) {
     p.static_average = t.choice("static_average", {"all", "touching"}, "all") == "all"
                            ? StaticAverage::all
                            : StaticAverage::touching;
+    p.rest_rattlers = t.boolean("rest_rattlers", true);
     p.check_interval = t.real("check_interval_s", io::Range::positive(), 1e-5);
     p.max_preparation_time = t.real("max_preparation_time_s", io::Range::positive(), 1.0);
     p.mu_shear = t.real("mu_shear", io::Range::non_negative(), 0.5);

@@ -311,6 +311,28 @@ StaticMeasures Protocol::static_measures(const Simulation& sim) const {
   return m;
 }
 
+std::size_t Protocol::rest_rattlers(Simulation& sim) {
+  Particles& P = sim.particles;
+  const auto& Q = sim.pairs();
+  std::vector<std::uint8_t> touching(P.size(), 0);
+  for (std::size_t k = 0; k < Q.size(); ++k)
+    if (Q.state[k] & Simulation::touching_bit) touching[Q.i[k]] = touching[Q.j[k]] = 1;
+  std::size_t rested = 0;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    if (touching[i]) continue;
+    bool on_wall = false;
+    for (int axis = 0; axis < 3 && !on_wall; ++axis)  // the engine's wall-contact test
+      on_wall = P.position[i][axis] - sim.walls[2 * axis].position < P.radius[i] ||
+                sim.walls[2 * axis + 1].position - P.position[i][axis] < P.radius[i];
+    if (on_wall) continue;
+    // No contact: no force acts on it, so velocity Verlet's next half kick adds nothing.
+    P.velocity[i] = V3{};
+    P.angular_velocity[i] = V3{};
+    ++rested;
+  }
+  return rested;
+}
+
 bool Protocol::static_criterion(const Simulation& sim) const {
   const StaticMeasures m = static_measures(sim);
   if (m.contacts == 0 || m.counted == 0) return false;
@@ -368,6 +390,9 @@ StepEvents Protocol::advance(Simulation& sim) {
           state_.stop_code = by_preparation;
           enter(sim, Phase::done);
         }
+      } else if (state_.phase == Phase::equilibrate && config_.rest_rattlers) {
+        // After the check, so a check never sees rattlers rested in the same step.
+        rest_rattlers(sim);
       }
     }
     return ev;

@@ -65,6 +65,12 @@ struct ProtocolConfig {
   double static_angular_speed = 1e-8;  ///< mean angular speed threshold [rad/s]
   double static_sliding_fraction = 0.01;
   StaticAverage static_average = StaticAverage::all;
+  /// During equilibration, after each static check, the particles without any particle or
+  /// wall contact (rattlers in free flight) are set at rest. They carry no stress, but
+  /// nothing damps them between collisions, so their speed decays only algebraically and
+  /// each collision re-excites the network: without this the source's all-particle
+  /// criterion is out of reach (docs/dem.md, "Why equilibration needs resting rattlers").
+  bool rest_rattlers = true;
   double check_interval = 1e-5;       ///< simulated seconds between static-criterion checks
   double max_preparation_time = 1.0;  ///< [s] of simulated time (input error if exceeded)
   // Cyclic shearing
@@ -180,6 +186,10 @@ class Protocol {
   double inertial_number(const Simulation& sim, double p = 0.0) const;
   /// v_z that gives the target inertial number at mean stress p (rate control), bounded.
   double controlled_v_z(const Simulation& sim, double p) const;
+  /// What the static criterion sees now (means over the particles it averages over).
+  StaticMeasures static_measures(const Simulation& sim) const;
+  /// Sets the particles without any particle or wall contact at rest; returns how many.
+  static std::size_t rest_rattlers(Simulation& sim);
   /// eps_ii = -(l_i - L_i)/L_i (compression positive) from the wall positions.
   std::array<double, 3> strains(const Simulation& sim) const;
 
@@ -188,7 +198,6 @@ class Protocol {
   void set_servo(Simulation& sim);
   void set_shear_wall_speeds(Simulation& sim);
   bool static_criterion(const Simulation& sim) const;
-  StaticMeasures static_measures(const Simulation& sim) const;
   bool stresses_at_target(const Simulation& sim) const;
   void detect(const Simulation& sim, bool force);
   void grain_data(const Simulation& sim);

@@ -414,16 +414,16 @@ RunSummary run(const RunConfig& config, const std::filesystem::path& out_dir, bo
   for (const double r : sim.particles.radius) solid_volume += 4.0 / 3.0 * M_PI * r * r * r;
   const double volume_start = sim.box_volume(), volume_estimate = solid_volume / 0.62;
   double speed_start = -1.0, prep_done = 0.0;
-  auto preparation_fraction = [&](const Measures* m) {
+  auto preparation_fraction = [&](double mean_speed) {
     if (protocol.state().phase == Phase::compress) {
       const double f =
           std::log(volume_start / sim.box_volume()) / std::log(volume_start / volume_estimate);
       prep_done = std::max(prep_done, 0.6 * std::clamp(f, 0.0, 0.999));
-    } else if (m != nullptr && m->mean_speed > 0.0) {
+    } else if (mean_speed > 0.0) {
       if (speed_start < 0.0)
-        speed_start = std::max(m->mean_speed, 10.0 * config.protocol.static_speed);
-      const double f = std::log(speed_start / m->mean_speed) /
-                       std::log(speed_start / config.protocol.static_speed);
+        speed_start = std::max(mean_speed, 10.0 * config.protocol.static_speed);
+      const double f =
+          std::log(speed_start / mean_speed) / std::log(speed_start / config.protocol.static_speed);
       prep_done = std::max(prep_done, 0.6 + 0.4 * std::clamp(f, 0.0, 0.999));
     }
     return prep_done;
@@ -439,16 +439,22 @@ RunSummary run(const RunConfig& config, const std::filesystem::path& out_dir, bo
                       sim.time, protocol.continuous_cycles(), m.p / 1e3, m.q / 1e3,
                       st.p0 > 0 ? (m.q / 3.0 + st.p0 - m.p) / st.p0 : 0.0, st.eps_q, m.z[3], st.v_z,
                       protocol.inertial_number(sim, m.p)));
-    else
+    else {
+      // The static criterion's own means (over the particles it averages over), which
+      // differ from dem.csv's all-particle means when static_average = "touching".
+      const StaticMeasures c = protocol.static_measures(sim);
       say(fmt::format(
           "dem: t = {:.6g} s, {}{}: walls {:.4g}/{:.4g}/{:.4g} kPa, p = {:.4g} kPa, solid fraction "
-          "{:.4f}, "
-          "z = {:.3f}, mean speed {:.3g} m/s, spin {:.3g} rad/s, sliding {:.4f}",
+          "{:.4f}, z = {:.3f}, criterion over {}{} particles: mean speed {:.3g} m/s, spin "
+          "{:.3g} rad/s, sliding {:.4f}",
           sim.time, to_string(st.phase), protocol.in_approach(sim) ? " (approach)" : "",
           m.wall_stress[0] / 1e3, m.wall_stress[1] / 1e3, m.wall_stress[2] / 1e3, m.p / 1e3,
-          m.solid_fraction, m.z[0], m.mean_speed, m.mean_angular_speed, m.sliding_fraction));
+          m.solid_fraction, m.z[0], c.counted,
+          protocol.config().static_average == StaticAverage::all ? "" : " touching", c.mean_speed,
+          c.mean_angular_speed, c.sliding_fraction));
+    }
     if (prep_progress && st.phase != Phase::shear && st.phase != Phase::done)
-      prep_progress->update(preparation_fraction(&m));
+      prep_progress->update(preparation_fraction(protocol.static_measures(sim).mean_speed));
   };
   if (protocol.state().phase == Phase::shear)
     shear_progress.emplace("dem", 1.0, "", ProgressOptions{.quiet = quiet});
@@ -528,7 +534,7 @@ RunSummary run(const RunConfig& config, const std::filesystem::path& out_dir, bo
       if (shear_progress)
         shear_progress->update(protocol.shear_progress());
       else if (prep_progress)
-        prep_progress->update(preparation_fraction(nullptr));
+        prep_progress->update(preparation_fraction(0.0));
     }
     if (sim.time >= extras.next_vtk_time) {
       snapshot();

@@ -32,6 +32,10 @@ RunConfig tiny_config() {
   c.protocol.static_sliding_fraction = 0.05;
   // A 64-sphere sample keeps a few free rattlers spinning: the static state is the skeleton's.
   c.protocol.static_average = StaticAverage::touching;
+  // Resting its rattlers freezes this sample with 12 % of its contacts at the Coulomb limit
+  // (mean speed 2e-12 m/s): above the 5 % sliding threshold for ever. Its spinning rattlers
+  // keep nudging those contacts off the limit; the tests that need the rest set it.
+  c.protocol.rest_rattlers = false;
   c.protocol.stress_tolerance = 0.01;
   c.protocol.v_z = 0.02;
   c.protocol.q_amp = 10e3;
@@ -204,6 +208,60 @@ TEST(Protocol, StaticCriterionAveragesOverAllParticlesByDefault) {
     EXPECT_EQ(protocol.state().phase == Phase::equilibrate, average == StaticAverage::all)
         << (average == StaticAverage::all ? "all" : "touching");
   }
+}
+
+TEST(Protocol, RestingRattlersLetTheAllParticleCriterionHold) {
+  // The spinning rattler of the test above blocks the all-particle criterion for ever
+  // unless the rattlers are set at rest after each check (the default): then the next
+  // check sees the network only, and the particles with a contact keep their motion.
+  const TestRun& r = prepared();
+  const Simulation& sim = *r.sim;
+  std::vector<int> count(sim.particles.size(), 0);
+  for (std::size_t k = 0; k < sim.pairs().size(); ++k)
+    if (sim.pairs().state[k] & Simulation::touching_bit) {
+      ++count[sim.pairs().i[k]];
+      ++count[sim.pairs().j[k]];
+    }
+  const auto found = std::find(count.begin(), count.end(), 0);
+  if (found == count.end()) GTEST_SKIP() << "the prepared sample has no rattler";
+  const auto rattler = static_cast<std::size_t>(found - count.begin());
+  for (const bool rest : {true, false}) {
+    Simulation spun = sim;
+    spun.particles.angular_velocity[rattler] = {0.0, 0.0,
+                                                static_cast<double>(sim.particles.size())};
+    ProtocolConfig p = tiny_config().protocol;
+    p.static_average = StaticAverage::all;
+    p.rest_rattlers = rest;
+    p.static_angular_speed = 0.5;
+    p.static_speed = 1e300;
+    p.static_sliding_fraction = 1.0;
+    p.stress_tolerance = 0.5;
+    Protocol protocol(p);
+    protocol.state().phase = Phase::equilibrate;
+    protocol.state().next_check_time = spun.time;
+    protocol.begin(spun);
+    const double end = spun.time + 3.5 * p.check_interval;
+    while (spun.time < end && protocol.state().phase == Phase::equilibrate) protocol.advance(spun);
+    EXPECT_EQ(protocol.state().phase == Phase::shear, rest) << "rest_rattlers = " << rest;
+  }
+  // Only particles without any particle or wall contact are rested.
+  Simulation moving = sim;
+  for (V3& v : moving.particles.velocity) v = {1e-3, 2e-3, -1e-3};
+  const std::size_t rested = Protocol::rest_rattlers(moving);
+  std::size_t free_rattlers = 0;
+  for (std::size_t i = 0; i < count.size(); ++i) {
+    bool on_wall = false;
+    for (int a = 0; a < 3; ++a)
+      on_wall =
+          on_wall ||
+          sim.particles.position[i][a] - sim.walls[2 * a].position < sim.particles.radius[i] ||
+          sim.walls[2 * a + 1].position - sim.particles.position[i][a] < sim.particles.radius[i];
+    const bool free = count[i] == 0 && !on_wall;
+    free_rattlers += free ? 1 : 0;
+    EXPECT_EQ(norm(moving.particles.velocity[i]) == 0.0, free) << "particle " << i;
+  }
+  EXPECT_EQ(rested, free_rattlers);
+  EXPECT_GT(rested, 0u);
 }
 
 TEST(Protocol, RateControlHoldsTheInertialNumber) {

@@ -48,6 +48,7 @@ servo_max_speed_m_per_s = 0.5
 static_speed_m_per_s = 1e-4
 static_angular_speed_rad_per_s = 0.1
 static_average = "touching"
+rest_rattlers = false
 static_sliding_fraction = 0.05
 v_z_m_per_s = 0.02
 q_amp_kpa = 10
