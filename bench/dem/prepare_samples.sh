@@ -39,7 +39,10 @@ for entry in "${names[@]}"; do
   # Only the part-N folders count (their part-N.log files sit next to them), and the
   # newest one holding a checkpoint is resumed (one stopped before its first checkpoint is
   # skipped).
-  part=$(find "$dir" -maxdepth 1 -type d -name 'part-*' | wc -l)
+  # The next part is numbered after the highest existing one (not the count of parts:
+  # a removed part-1 next to part-2 would otherwise make the next part part-2 again).
+  highest=$(find "$dir" -maxdepth 1 -type d -name 'part-*' -printf '%f\n' | sed 's/^part-//' |
+            { grep -E '^[0-9]+$' || true; } | sort -n | tail -1)
   last=$(for d in $(find "$dir" -maxdepth 1 -type d -name 'part-*' | sort -V); do
            if [ -f "$d/checkpoint.ckpt" ]; then echo "$d"; fi; done | tail -1)
   args=()
@@ -47,8 +50,7 @@ for entry in "${names[@]}"; do
     args=(--set 'sample.source="checkpoint"' --set "sample.file=\"$last/checkpoint.ckpt\"")
     echo "mu$tag: resuming from $last/checkpoint.ckpt"
   fi
-  run=$dir/part-$part
-  [ -d "$run" ] && run=$dir/part-$((part + 1))
+  run=$dir/part-$(( ${highest:--1} + 1 ))
   echo "mu$tag: preparing into $run ($(date -u +%H:%M:%S) UTC)"
   OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE nice -n "$nice_level" "$liquefy" dem "$case_file" "${args[@]}" --out "$run" > "$run.log" 2>&1 ||
     { echo "mu$tag: failed, see $run.log"; exit 1; }
