@@ -36,13 +36,15 @@ InPlane solver_stress(const Sym3& s) {
   return {-s(0, 0), -s(2, 2), -0.5 * (s(0, 2) + s(2, 0))};
 }
 
-material::MaterialUpdate update_with_retries(const material::MaterialModel& model,
-                                             const material::MaterialState& start,
-                                             const Sym3& increment,
-                                             const material::IntegrationOptions& options,
-                                             RetryCount& count) {
-  material::MaterialUpdate result = material::update(model, start, increment, options);
-  if (result.info.status != material::Status::failed) return result;
+material::UpdateInfo update_with_retries_in_place(const material::MaterialModel& model,
+                                                  material::MaterialState& state,
+                                                  const Sym3& increment,
+                                                  const material::IntegrationOptions& options,
+                                                  RetryCount& count) {
+  // In place (material::update_state): the zone pass runs this for every triangle of every
+  // step, and copying results and states through return values cost 5 % of a LEAP step.
+  material::UpdateInfo info = material::update_state(model, state, increment, options);
+  if (info.status != material::Status::failed) return info;
   // The documented retry (docs/continuum.md, "Material update retries"), in order: the same
   // integration with 10 and then 100 times the cutting-plane iterations on the whole increment
   // (the liquefied states the default cannot integrate hit the iteration cap: the return
@@ -70,21 +72,33 @@ material::MaterialUpdate update_with_retries(const material::MaterialModel& mode
     material::IntegrationOptions retry = options;
     if (attempt.error_controlled) retry.substepping = material::SubsteppingRule::error_controlled;
     retry.max_iterations = options.max_iterations * attempt.iteration_factor;
-    material::MaterialUpdate part{start, {}, Mat6::Zero()};
+    material::MaterialState part = state;  // the start: a failed update leaves `state` as it was
+    material::UpdateInfo last;
     int substeps = 0;
     bool ok = true;
     for (int i = 0; i < attempt.parts && ok; ++i) {
-      part = material::update(model, part.state, increment / attempt.parts, retry);
-      substeps += part.info.substeps;
-      ok = part.info.status != material::Status::failed;
+      last = material::update_state(model, part, increment / attempt.parts, retry);
+      substeps += last.substeps;
+      ok = last.status != material::Status::failed;
     }
     if (ok) {
-      part.info.substeps = substeps;
-      return part;
+      last.substeps = substeps;
+      state = std::move(part);
+      return last;
     }
-    result.info.substeps += substeps;
+    info.substeps += substeps;
   }
   ++count.failed;
+  return info;
+}
+
+material::MaterialUpdate update_with_retries(const material::MaterialModel& model,
+                                             const material::MaterialState& start,
+                                             const Sym3& increment,
+                                             const material::IntegrationOptions& options,
+                                             RetryCount& count) {
+  material::MaterialUpdate result{start, {}, Mat6::Zero()};
+  result.info = update_with_retries_in_place(model, result.state, increment, options, count);
   return result;
 }
 
@@ -576,14 +590,21 @@ State weighted_mean(const std::array<material::MaterialState, 4>& states,
                     const std::array<double, 4>& weights) {
   static_assert(kAllDoubles<State> && std::is_standard_layout_v<State>);
   constexpr std::size_t count = sizeof(State) / sizeof(double);
-  std::array<double, count> sum{};
-  for (int t = 0; t < 4; ++t) {
-    std::array<double, count> values;
-    std::memcpy(values.data(), &std::get<State>(states[t]), sizeof(State));
-    for (std::size_t i = 0; i < count; ++i) sum[i] += weights[t] * values[i];
-  }
+  // The doubles are read where they lie (a memcpy of one double is a load): copying each
+  // state out whole first cost a third of the averaging.
+  std::array<const char*, 4> bytes;
+  for (int t = 0; t < 4; ++t) bytes[t] = reinterpret_cast<const char*>(&std::get<State>(states[t]));
   State mean = std::get<State>(states[0]);
-  std::memcpy(static_cast<void*>(&mean), sum.data(), sizeof(State));
+  char* out = reinterpret_cast<char*>(&mean);
+  for (std::size_t i = 0; i < count; ++i) {
+    double sum = 0.0;
+    for (int t = 0; t < 4; ++t) {
+      double value;
+      std::memcpy(&value, bytes[t] + i * sizeof(double), sizeof(double));
+      sum += weights[t] * value;
+    }
+    std::memcpy(out + i * sizeof(double), &sum, sizeof(double));
+  }
   return mean;
 }
 
@@ -666,22 +687,20 @@ void Model::zone_pass(double dt, bool dynamic, bool update_fluid) {
       if (moving) {
         const Sym3 increment = material_strain(strain[t]);
         RetryCount retries;
-        auto result =
-            update_with_retries(zone.model, zone.state[t], increment, integration_, retries);
+        const material::UpdateInfo info = update_with_retries_in_place(
+            zone.model, zone.state[t], increment, integration_, retries);
         zone.retries += retries.attempts;
         zone.retries_failed += retries.failed;
-        if (result.info.status == material::Status::failed) {
+        if (info.status == material::Status::failed) {
           // An exception must not leave a parallel region: note the lowest failing zone (the
           // same for any thread count) and throw after the region.
 #pragma omp critical(continuum_material_failure)
-          if (failure_.zone < 0 || z < failure_.zone)
-            failure_ = {z, t, result.info.substeps, increment};
+          if (failure_.zone < 0 || z < failure_.zone) failure_ = {z, t, info.substeps, increment};
           failed = true;
           break;
         }
         ++zone.updates;
-        zone.substeps += static_cast<std::uint64_t>(result.info.substeps);
-        zone.state[t] = std::move(result.state);
+        zone.substeps += static_cast<std::uint64_t>(info.substeps);
       }
     }
     if (failed) {

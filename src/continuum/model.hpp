@@ -341,6 +341,14 @@ struct RetryCount {
 /// update retries"): the same integration with 10 × the cutting-plane iterations, then
 /// error-controlled sub-stepping on the whole increment and in 4 and 16 parts. Returns the
 /// first success, else the failed plain update.
+/// The same in place (what the zone pass uses): `state` becomes the first successful result and
+/// is left as it was when every attempt failed; returns that update's info (the failed plain
+/// update's, its sub-increments summed over the attempts, when all failed).
+material::UpdateInfo update_with_retries_in_place(const material::MaterialModel& model,
+                                                  material::MaterialState& state,
+                                                  const Sym3& increment,
+                                                  const material::IntegrationOptions& options,
+                                                  RetryCount& count);
 material::MaterialUpdate update_with_retries(const material::MaterialModel& model,
                                              const material::MaterialState& start,
                                              const Sym3& increment,

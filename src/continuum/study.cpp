@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <optional>
 #include <ranges>
@@ -55,6 +56,36 @@ struct Member {
   ErrorKind error_kind = ErrorKind::internal;
   double wall_seconds = 0.0;
 };
+
+/// How many variants run at once and the OpenMP threads of each. The thread budget is
+/// OMP_NUM_THREADS when set (OMP_NUM_THREADS=1: one variant after the other), else one per core.
+/// Variants are independent runs with no barrier between them, so up to one per thread of the
+/// budget run at once whatever the load; the team of each run follows the rule of `liquefy
+/// continuum` (cmd_continuum.cpp): one thread when, without OMP_NUM_THREADS, the load average
+/// already fills the cores (a second thread would make every step wait at its barriers for a
+/// core: slower than one), else its share of the budget. Read here, not from
+/// omp_get_max_threads(): the caller may have set that to one for the load already, which would
+/// run the variants one after the other on a loaded machine.
+struct StudyThreads {
+  int workers = 1;
+  int threads_each = 1;
+};
+
+StudyThreads study_threads(std::size_t variants) {
+  const char* requested = std::getenv("OMP_NUM_THREADS");
+  int budget = omp_get_num_procs();
+  bool loaded = false;
+  if (requested != nullptr && std::atoi(requested) > 0) {
+    budget = std::atoi(requested);
+  } else {
+    double load = 0.0;
+    loaded = getloadavg(&load, 1) == 1 && load > omp_get_num_procs() - 0.5;
+  }
+  StudyThreads plan;
+  plan.workers = std::max(1, std::min(budget, static_cast<int>(variants)));
+  plan.threads_each = loaded ? 1 : std::max(1, budget / plan.workers);
+  return plan;
+}
 
 /// summary.csv (one row per quantity, one column per model, then the ratios to the first
 /// model) and summary.json; the quantities `summary.<model>.<row>`, `summary.ratio.<model>.<row>`.
@@ -264,9 +295,9 @@ SlopeRunResult run_continuum_case(const io::CaseFile& file, io::TableReader& roo
     io::write_file_atomically(m.folder / "case.toml", files.back().toml_text());
   }
 
-  const int threads = std::max(1, omp_get_max_threads());
-  const int workers = std::min(threads, static_cast<int>(members.size()));
-  const int threads_each = std::max(1, threads / workers);
+  const StudyThreads plan = study_threads(members.size());
+  const int workers = plan.workers;
+  const int threads_each = plan.threads_each;
   if (!quiet) {
     // A loop, not views::transform: clang-14 (the fuzz preset) cannot use libstdc++ 12's
     // ranges.

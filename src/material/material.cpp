@@ -39,6 +39,29 @@ MaterialUpdate update(const MaterialModel& model, const MaterialState& start,
       model);
 }
 
+UpdateInfo update_state(const MaterialModel& model, MaterialState& state,
+                        const Sym3& strain_increment, const IntegrationOptions& options) {
+  const IntegrationOptions* used = &options;
+  IntegrationOptions no_tangent;
+  if (options.tangent != TangentKind::none) {
+    no_tangent = options;
+    no_tangent.tangent = TangentKind::none;
+    used = &no_tangent;
+  }
+  return std::visit(
+      [&](const auto& params) -> UpdateInfo {
+        using Params = std::decay_t<decltype(params)>;
+        auto* typed = std::get_if<StateFor<Params>>(&state);
+        if (typed == nullptr) {
+          throw Error(ErrorKind::internal, "material state does not belong to the zone's model");
+        }
+        auto result = material::update(params, *typed, strain_increment, *used);
+        if (result.info.status != Status::failed) *typed = result.state;
+        return result.info;
+      },
+      model);
+}
+
 Sym3 stress(const MaterialState& state) {
   return std::visit([](const auto& s) -> Sym3 { return s.stress; }, state);
 }

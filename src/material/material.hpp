@@ -28,6 +28,12 @@ struct MaterialUpdate {
 /// internal error (thrown), never silently reinterpreted.
 MaterialUpdate update(const MaterialModel& model, const MaterialState& start,
                       const Sym3& strain_increment, const IntegrationOptions& options);
+/// update() in place, for a solver updating thousands of states a step: `state` becomes the end
+/// state unless the update failed (then it is left as it was), and the update's info comes back.
+/// Bitwise the same end state and info as update(); no result is copied and no tangent formed
+/// (whatever options.tangent asks).
+UpdateInfo update_state(const MaterialModel& model, MaterialState& state,
+                        const Sym3& strain_increment, const IntegrationOptions& options);
 
 /// Effective stress of any state, compression positive [Pa].
 Sym3 stress(const MaterialState& state);

@@ -8,3 +8,9 @@ add_test(NAME continuum.study_figures
           ${CMAKE_CURRENT_BINARY_DIR}/study-figures)
 set_tests_properties(continuum.study_figures PROPERTIES LABELS continuum TIMEOUT 300
   ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
+
+# The reduced LEAP study bit for bit against its recorded results (speed work changes no result).
+add_test(NAME continuum.leap_reduced_bitwise
+  COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/leap_bitwise.sh $<TARGET_FILE:liquefy>
+          ${CMAKE_CURRENT_BINARY_DIR}/leap-reduced-bitwise)
+set_tests_properties(continuum.leap_reduced_bitwise PROPERTIES LABELS continuum TIMEOUT 300)
