@@ -348,12 +348,16 @@ CaseConfig read_case(TableReader& root) {
     }
   }
   if (auto t = root.optional_table("solver")) {
-    // "zone": the whole state averaged over the zone after each update (the source's A.3.4);
-    // "triangles": per-triangle states, with the overlay mean-stress averaging unless
+    // "variables": internal variables per zone, stresses per triangle (FLAC's zone models, the
+    // source's A.3.4); "zone": the whole state averaged over the zone after each update;
+    // "triangles": per-triangle states.
+    // The per-triangle stresses get the overlay mean-stress averaging unless
     // pressure_averaging = false.
-    config.zone_state = t->choice("zone_state", {"zone", "triangles"}, "zone") == "zone"
-                            ? ZoneStateMode::zone
-                            : ZoneStateMode::triangles;
+    const std::string mode =
+        t->choice("zone_state", {"variables", "zone", "triangles"}, "variables");
+    config.zone_state = mode == "zone"        ? ZoneStateMode::zone
+                        : mode == "triangles" ? ZoneStateMode::triangles
+                                              : ZoneStateMode::variables;
     config.pressure_averaging = t->boolean("pressure_averaging", true);
     t->finish();
   }

@@ -137,7 +137,7 @@ struct CaseConfig {
   Grid grid;
   std::vector<Recorder> recorders;
   std::optional<bool> pressure_averaging;
-  ZoneStateMode zone_state = ZoneStateMode::zone;
+  ZoneStateMode zone_state = ZoneStateMode::variables;
   double gravity = 9.81;
   /// [integration]: one set of options for every zone's material update.
   material::IntegrationOptions integration;

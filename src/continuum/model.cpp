@@ -616,28 +616,41 @@ bool same_bits(const material::MaterialState& a, const material::MaterialState& 
       },
       a);
 }
-}  // namespace
 
-void Model::average_zone_state(int z) {
-  Zone& zone = zones_[z];
-  // A homogeneously strained zone (all four updates alike) is left bitwise untouched: a
-  // weighted mean of equal numbers need not round back to them.
-  if (same_bits(zone.state[0], zone.state[1]) && same_bits(zone.state[0], zone.state[2]) &&
-      same_bits(zone.state[0], zone.state[3]))
-    return;
-  const QuadGeometry& g = geometry_[z];
+// The weights of the zone stress: each overlay ½, its two triangles by area.
+std::array<double, 4> zone_weights(const QuadGeometry& g) {
   std::array<double, 4> weights;
   for (int overlay = 0; overlay < 2; ++overlay) {
     const double a1 = g.triangle_area[2 * overlay], a2 = g.triangle_area[2 * overlay + 1];
     weights[2 * overlay] = 0.5 * a1 / (a1 + a2);
     weights[2 * overlay + 1] = 0.5 * a2 / (a1 + a2);
   }
-  material::MaterialState mean = std::visit(
+  return weights;
+}
+
+material::MaterialState zone_mean(const std::array<material::MaterialState, 4>& states,
+                                  const QuadGeometry& g) {
+  const std::array<double, 4> weights = zone_weights(g);
+  return std::visit(
       [&](const auto& first) -> material::MaterialState {
         using State = std::decay_t<decltype(first)>;
-        return weighted_mean<State>(zone.state, weights);
+        return weighted_mean<State>(states, weights);
       },
-      zone.state[0]);
+      states[0]);
+}
+
+bool all_same_bits(const std::array<material::MaterialState, 4>& states) {
+  return same_bits(states[0], states[1]) && same_bits(states[0], states[2]) &&
+         same_bits(states[0], states[3]);
+}
+}  // namespace
+
+void Model::average_zone_state(int z) {
+  Zone& zone = zones_[z];
+  // A homogeneously strained zone (all four updates alike) is left bitwise untouched: a
+  // weighted mean of equal numbers need not round back to them.
+  if (all_same_bits(zone.state)) return;
+  material::MaterialState mean = zone_mean(zone.state, geometry_[z]);
   const auto ratio = material::yield_function_ratio(zone.model, mean);
   if (ratio && *ratio > integration_.yield_tolerance) {
     ++zone.drift_corrections;
@@ -651,6 +664,31 @@ void Model::average_zone_state(int z) {
     mean = std::move(corrected.state);
   }
   for (auto& state : zone.state) state = mean;
+}
+
+void Model::average_zone_variables(int z) {
+  Zone& zone = zones_[z];
+  if (all_same_bits(zone.state)) return;
+  const material::MaterialState mean = zone_mean(zone.state, geometry_[z]);
+  for (auto& state : zone.state) {
+    // The zone's variables under the triangle's own stress.
+    material::MaterialState shared = mean;
+    std::visit([&](auto& s) { s.stress = material::stress(state); }, shared);
+    const auto ratio = material::yield_function_ratio(zone.model, shared);
+    if (!ratio || *ratio <= integration_.yield_tolerance) {
+      state = std::move(shared);
+      continue;
+    }
+    ++zone.drift_corrections;
+    auto corrected = material::drift_correct(zone.model, shared, integration_);
+    if (corrected.info.status == material::Status::failed) {
+      // The triangle's own integrated state is on or inside its surface: keep it rather than
+      // a state outside, and count it (Model::drift_fallbacks).
+      ++zone.drift_fallbacks;
+      continue;
+    }
+    state = std::move(corrected.state);
+  }
 }
 
 void Model::zone_pass(double dt, bool dynamic, bool update_fluid) {
@@ -710,8 +748,9 @@ void Model::zone_pass(double dt, bool dynamic, bool update_fluid) {
     }
     if (zone_state_ == ZoneStateMode::zone) {
       average_zone_state(z);
-    } else if (average_pressure_) {
-      average_overlay_pressure(z);
+    } else {
+      if (average_pressure_) average_overlay_pressure(z);
+      if (zone_state_ == ZoneStateMode::variables) average_zone_variables(z);
     }
     for (int t = 0; t < 4; ++t) {
       stress[t] = solver_stress(material::stress(zone.state[t]));

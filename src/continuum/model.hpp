@@ -46,6 +46,13 @@ enum class ZoneStateMode : std::uint8_t {
   /// Each triangle keeps its own state; only the mean stress is averaged per overlay when
   /// pressure averaging is on (set_pressure_averaging, FLAC's mixed discretization).
   triangles,
+  /// One set of internal variables per zone, one stress per triangle (a FLAC constitutive
+  /// model instance belongs to a zone and sees each sub-zone's own stress): after the four
+  /// updates (and the overlay pressure averaging when on) the void ratio and every internal
+  /// variable are averaged over the zone as in `zone`, each triangle keeps its own stress,
+  /// and a triangle whose stress lies outside the surface of the averaged variables is
+  /// drift-corrected.
+  variables,
 };
 
 struct FluidProperties {
@@ -272,6 +279,7 @@ class Model {
   void node_pass(double dt, bool dynamic, double local_damping);
   void average_overlay_pressure(int zone);
   void average_zone_state(int zone);
+  void average_zone_variables(int zone);
   std::vector<int> zones_of(const std::string& group) const;
   std::vector<int> nodes_of(const std::string& group) const;
   double zone_constrained_modulus(int zone) const;
@@ -311,7 +319,7 @@ class Model {
   bool dirty_ = true;
   bool dynamic_masses_ = false;
   bool average_pressure_ = true;
-  ZoneStateMode zone_state_ = ZoneStateMode::zone;
+  ZoneStateMode zone_state_ = ZoneStateMode::variables;
   bool porosity_update_ = true;
   /// First zone (lowest index) whose material update failed in the current pass.
   struct Failure {

@@ -1,11 +1,12 @@
-// Zone state (ZoneStateMode): the source's sub-zone averaging (the whole state averaged over
-// the zone after the update, drift-corrected, given to every triangle) against per-triangle
-// states.
+// Zone state (ZoneStateMode): the whole state averaged over the zone after the update (`zone`),
+// the internal variables averaged under per-triangle stresses (`variables`), per-triangle states
+// (`triangles`).
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "continuum/model.hpp"
 #include "material/sanisand_table.hpp"
@@ -126,13 +127,129 @@ TEST(ZoneState, DiffersFromPerTriangleStatesOnlyOnANonUniformZone) {
   }
 }
 
+// The zone's variables under each triangle's own stress: in `variables` mode the void ratio
+// and every internal variable are the zone mean of the four updates, each triangle keeps the
+// stress of its own update, drift-corrected onto the surface of the shared variables when it
+// lies outside. The four updates are those of a per-triangle copy stepped from the same state:
+// after one step (elastic) and after 400 (plastic loading, where the correction acts).
+TEST(ZoneState, VariablesModeSharesTheZoneMeanVariablesUnderEachTrianglesOwnStress) {
+  const material::MaterialModel model = sanisand_sf();
+  const QuadGeometry g =
+      quad_geometry({Point2{0.0, 0.0}, Point2{1.0, 0.0}, Point2{1.2, 1.05}, Point2{0.0, 0.9}});
+  Model variables = sheared_zone(ZoneStateMode::variables, true);
+  int corrected = 0;
+  for (const int warm_up : {1, 399}) {
+    for (int i = 0; i < warm_up; ++i) variables.dynamic_step();
+    Model updates = variables;  // the same state, stepped without any averaging
+    updates.set_zone_state(ZoneStateMode::triangles);
+    variables.dynamic_step();
+    updates.dynamic_step();
+    material::SanisandState mean = sanisand(updates, 0);
+    mean.alpha.setZero();
+    mean.fabric.setZero();
+    mean.alpha_in.setZero();
+    mean.alpha_in_previous.setZero();
+    mean.void_ratio = mean.liquefaction_factor = mean.p_in = mean.eq_plastic_strain = 0.0;
+    for (int overlay = 0; overlay < 2; ++overlay) {
+      const double a1 = g.triangle_area[2 * overlay], a2 = g.triangle_area[2 * overlay + 1];
+      for (int k = 0; k < 2; ++k) {
+        const double w = 0.5 * (k == 0 ? a1 : a2) / (a1 + a2);
+        const material::SanisandState& s = sanisand(updates, 2 * overlay + k);
+        mean.alpha += w * s.alpha;
+        mean.fabric += w * s.fabric;
+        mean.alpha_in += w * s.alpha_in;
+        mean.alpha_in_previous += w * s.alpha_in_previous;
+        mean.void_ratio += w * s.void_ratio;
+        mean.liquefaction_factor += w * s.liquefaction_factor;
+        mean.p_in += w * s.p_in;
+        mean.eq_plastic_strain += w * s.eq_plastic_strain;
+      }
+    }
+    for (int t = 0; t < 4; ++t) {
+      material::SanisandState want = mean;
+      want.stress = sanisand(updates, t).stress;
+      if (material::yield_function_ratio(model, want).value() > 1e-9) {
+        want = std::get<material::SanisandState>(material::drift_correct(model, want, {}).state);
+        ++corrected;
+      }
+      const material::SanisandState& have = sanisand(variables, t);
+      SCOPED_TRACE(testing::Message() << "step " << warm_up + 1 << ", triangle " << t);
+      EXPECT_LT((have.stress - want.stress).norm(), 1e-9 * want.stress.norm());
+      EXPECT_LT((have.alpha - want.alpha).norm(), 1e-9 * want.alpha.norm() + 1e-15);
+      EXPECT_LT((have.fabric - want.fabric).norm(), 1e-9 * want.fabric.norm() + 1e-15);
+      EXPECT_LT((have.alpha_in - want.alpha_in).norm(), 1e-9 * want.alpha_in.norm() + 1e-15);
+      EXPECT_NEAR(have.void_ratio, want.void_ratio, 1e-14);
+      EXPECT_NEAR(have.p_in, want.p_in, 1e-9 * want.p_in);
+      EXPECT_NEAR(have.liquefaction_factor, want.liquefaction_factor, 1e-12);
+      EXPECT_LE(material::yield_function_ratio(model, variables.triangle_state(0, t)).value(),
+                1e-8);
+    }
+    // The triangles keep stresses of their own.
+    EXPECT_GT((sanisand(variables, 0).stress - sanisand(variables, 3).stress).norm(), 1.0);
+  }
+  EXPECT_GT(corrected, 0);  // plastic loading: the shared α puts some stresses outside
+}
+
+namespace {
+// One square zone whose corners are driven in x in the hourglass pattern u_x ∝ (1 − 2x)(1 − 2z)
+// (corners (0,0), (1,1) one way, (1,0), (0,1) the other): the mode has no zone-mean strain, so
+// only stresses that differ between the triangles resist it.
+std::array<double, 2> hourglass_reaction_change(std::optional<ZoneStateMode> mode) {
+  Grid grid;
+  grid.add_node({0.0, 0.0});
+  grid.add_node({1.0, 0.0});
+  grid.add_node({1.0, 1.0});
+  grid.add_node({0.0, 1.0});
+  grid.add_zone({0, 1, 2, 3});
+  grid.node_groups["plus"] = {0, 2};
+  grid.node_groups["minus"] = {1, 3};
+  grid.node_groups["all_nodes"] = {0, 1, 2, 3};
+  grid.zone_groups["all"] = {0};
+  Model model(std::move(grid));
+  if (mode) model.set_zone_state(*mode);
+  model.set_gravity(0.0);
+  model.set_density("all", 2000.0);
+  model.set_material("all", sanisand_sf(), 0.65,
+                     tensor::from_components(50e3, 50e3, 100e3, 0.0, 0.0, 0.0));
+  model.fix("all_nodes", Axis::z);
+  auto rate = std::make_shared<TimeSeries>(TimeSeries{{0.0, 1e9}, {1e-3, 1e-3}});
+  model.prescribe_velocity("plus", Axis::x, rate, 1.0);
+  model.prescribe_velocity("minus", Axis::x, rate, -1.0);
+  model.prepare_dynamic({.timestep = 1e-4});
+  model.dynamic_step();
+  const double start = model.reaction(0)[0];
+  for (int i = 0; i < 100; ++i) model.dynamic_step();  // corner displacement 1e-5 m
+  return {model.reaction(0)[0] - start, model.effective_stress(0)(0, 0)};
+}
+}  // namespace
+
+// With one stress per zone (`zone`) the hourglass mode meets no resistance at all: the zone mean
+// of the four updates does not change; per-triangle stresses (`variables`, `triangles`) push
+// the driven corner back, with the same stiffness in both to within the model's nonlinearity.
+TEST(ZoneState, OnlyPerTriangleStressesResistAnHourglassMode) {
+  const auto zone = hourglass_reaction_change(ZoneStateMode::zone);
+  const auto variables = hourglass_reaction_change(ZoneStateMode::variables);
+  const auto triangles = hourglass_reaction_change(ZoneStateMode::triangles);
+  EXPECT_GT(std::abs(triangles[0]), 1.0);  // N per m: a real restoring force
+  EXPECT_GT(std::abs(variables[0]), 0.5 * std::abs(triangles[0]));
+  EXPECT_LT(std::abs(zone[0]), 1e-3 * std::abs(triangles[0]));
+}
+
+// The default keeps the triangles' stresses (the zone-wide model state of A.3.4 is its internal
+// variables): a zone's hourglass modes are resisted.
+TEST(ZoneState, TheDefaultResistsHourglassModes) {
+  const auto by_default = hourglass_reaction_change(std::nullopt);
+  const auto triangles = hourglass_reaction_change(ZoneStateMode::triangles);
+  EXPECT_GT(std::abs(by_default[0]), 0.5 * std::abs(triangles[0]));
+}
+
 namespace {
 // The LEAP sloping mesh, geostatic, dry, shaken hard without a ramp (as PressureAveraging.*).
-Model shaken_slope() {
+Model shaken_slope(ZoneStateMode mode = ZoneStateMode::zone) {
   LayeredMeshSpec spec{.x_min = 0, .x_max = 20, .zones_wide = 40, .z_base = 0};
   spec.layers.push_back({"sand", Polyline{{{0.0, 4.875}, {20.0, 3.125}}}, 8});
   Model model(layered_mesh(spec));
-  model.set_zone_state(ZoneStateMode::zone);
+  model.set_zone_state(mode);
   model.set_density("all", 1658);
   model.fix("base", Axis::z);
   model.set_material("all", sanisand_sf(), 0.607, 2e3 * Sym3::Identity());
@@ -167,12 +284,43 @@ TEST(ZoneState, ShakenSlopeZonesShareOneStateOnOrInsideTheSurface) {
   EXPECT_LE(worst, 1e-8);
 }
 
+// `variables`: the four triangles of a zone share every internal variable the drift correction
+// leaves alone (void ratio, z, α_in, p_in, l; α only where no triangle was corrected) and each
+// stays on or inside its surface.
+TEST(ZoneState, ShakenSlopeTrianglesShareTheZoneVariablesUnderTheirOwnStresses) {
+  Model model = shaken_slope(ZoneStateMode::variables);
+  for (int i = 0; i < 150; ++i) model.dynamic_step();
+  EXPECT_EQ(model.drift_fallbacks(), 0u);
+  EXPECT_GT(model.drift_corrections(), 0u);
+  double worst = -1e300;
+  int on_surface = 0, distinct_stresses = 0;
+  for (int z = 0; z < model.zone_count(); ++z) {
+    const auto& first = std::get<material::SanisandState>(model.triangle_state(z, 0));
+    for (int t = 0; t < 4; ++t) {
+      const auto& s = std::get<material::SanisandState>(model.triangle_state(z, t));
+      ASSERT_EQ(s.void_ratio, first.void_ratio);
+      ASSERT_EQ(s.fabric, first.fabric);
+      ASSERT_EQ(s.alpha_in, first.alpha_in);
+      ASSERT_EQ(s.p_in, first.p_in);
+      ASSERT_EQ(s.liquefaction_factor, first.liquefaction_factor);
+      if (t > 0 && s.stress != first.stress) ++distinct_stresses;
+      const double ratio =
+          material::yield_function_ratio(model.zone_model(z), model.triangle_state(z, t)).value();
+      worst = std::max(worst, ratio);
+      if (ratio > -1e-6) ++on_surface;
+    }
+  }
+  EXPECT_GT(on_surface, model.zone_count() / 10);
+  EXPECT_GT(distinct_stresses, model.zone_count());
+  EXPECT_LE(worst, 1e-8);
+}
+
 TEST(ZoneState, ResultsDoNotDependOnThreadCount) {
   const int available = omp_get_max_threads();
   std::vector<std::vector<double>> runs;
   for (int threads : {1, 2}) {
     omp_set_num_threads(threads);
-    Model model = shaken_slope();
+    Model model = shaken_slope(ZoneStateMode::variables);
     for (int i = 0; i < 100; ++i) model.dynamic_step();
     std::vector<double> out;
     for (int n = 0; n < model.node_count(); ++n) out.push_back(model.velocity(n)[0]);
