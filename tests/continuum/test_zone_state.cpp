@@ -410,7 +410,6 @@ TEST(MaterialRetry, FailedLiquefiedUpdatesAreRetriedAndCounted) {
     EXPECT_TRUE(tensor::all_finite(material::stress(result.state)));
     EXPECT_LE(material::yield_function_ratio(model, result.state).value(), 1e-8);
   }
-  if (exercised == 0) GTEST_SKIP() << "the material library now integrates all three updates";
   // An update that succeeds is the plain update, bit for bit, with nothing counted.
   const material::MaterialState easy =
       material::initial_state(model, tensor::from_components(50e3, 50e3, 100e3, 0, 0, 0), 0.65);
@@ -419,4 +418,5 @@ TEST(MaterialRetry, FailedLiquefiedUpdatesAreRetriedAndCounted) {
   EXPECT_EQ(update_with_retries(model, easy, small, options, none).state,
             material::update(model, easy, small, options).state);
   EXPECT_EQ(none.attempts, 0u);
+  if (exercised == 0) GTEST_SKIP() << "the material library now integrates all three updates";
 }
