@@ -2,7 +2,7 @@
 SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 
-.PHONY: setup run test fuzz bench validate build-release build-ci format clean
+.PHONY: setup run test test-asan fuzz bench validate build-release build-ci format clean
 
 setup:
 	@bash scripts/setup
@@ -23,7 +23,16 @@ run: build-release
 test: build-ci
 	@ctest --preset ci
 
-# The case-file reader fuzzer: RUNS inputs (default 10^6, as in `make validate`).
+# The same suite built with AddressSanitizer + UBSan (the `asan` preset; CI runs it after
+# `make test`). Tests that cannot run under the sanitizers are not registered in that build:
+# grep LIQUEFY_SANITIZE tests/ for each one and its reason.
+test-asan: setup
+	@cmake --preset asan >/dev/null
+	@cmake --build --preset asan -j $(JOBS)
+	@ctest --preset asan
+
+# The case-file reader fuzzer: RUNS inputs (default 10^6, as in `make validate`; CI runs a
+# short fixed number, see .ci/run).
 RUNS ?= 1000000
 fuzz: setup
 	@bash scripts/fuzz $(RUNS)
