@@ -24,8 +24,14 @@ test: build-ci
 	@ctest --preset ci
 
 # The same suite built with AddressSanitizer + UBSan (the `asan` preset; CI runs it after
-# `make test`). Tests that cannot run under the sanitizers are not registered in that build:
-# grep LIQUEFY_SANITIZE tests/ for each one and its reason.
+# `make test`). The Python module and its tests are not built there (an ASan-instrumented
+# extension needs libasan preloaded into the interpreter; CMakeLists.txt, LIQUEFY_SANITIZE).
+# The two tests that interrupt a run through `timeout -s INT` after a fixed time
+# (*CtrlCThroughTimeout*) are left out: an instrumented liquefy is still starting when the signal
+# comes, so they would test the start-up time; the ci build runs them. The preset sets
+# ASAN_OPTIONS alloc_dealloc_mismatch=0: built by GCC 12, libstdc++'s std::stable_sort releases
+# its temporary buffer (operator new(nothrow), stl_tempbuf.h) where ASan sees a free, and reports
+# "operator new vs free" in every caller of stable_sort; no allocation of ours is involved.
 test-asan: setup
 	@cmake --preset asan >/dev/null
 	@cmake --build --preset asan -j $(JOBS)

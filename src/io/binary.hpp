@@ -73,7 +73,8 @@ class ByteReader {
     get(size);
     if (size > (end_ - offset_) / sizeof(T)) truncated();
     v.resize(size);
-    std::memcpy(v.data(), data_.data() + offset_, size * sizeof(T));
+    // An empty vector's data() may be null, which memcpy may not be given even for 0 bytes.
+    if (size > 0) std::memcpy(v.data(), data_.data() + offset_, size * sizeof(T));
     offset_ += size * sizeof(T);
   }
   /// As get_vector, for an array whose length the file has already stated elsewhere.
