@@ -290,9 +290,25 @@ StaticMeasures Protocol::static_measures(const Simulation& sim) const {
   std::size_t contacts = 0, sliding = 0;
   for (std::size_t k = 0; k < Q.size(); ++k) {
     if (!(Q.state[k] & Simulation::touching_bit)) continue;
-    if (!all) touching[Q.i[k]] = touching[Q.j[k]] = 1;
+    const std::size_t i = Q.i[k], j = Q.j[k];
+    if (!all) touching[i] = touching[j] = 1;
     ++contacts;
-    sliding += (Q.state[k] & Simulation::sliding_bit) ? 1 : 0;
+    if (!(Q.state[k] & Simulation::sliding_bit)) continue;
+    // The engine flags a contact whose tangential trial force reached the Coulomb limit, also
+    // when it does not move: a packing at rest keeps every contact that reached the limit in
+    // compression flagged for ever (the 4913-sphere μ_s = 0.2 sample: 13 % of its contacts at
+    // a mean speed of 3e-9 m/s). A contact slides when it is at the limit and slips, at the
+    // contact point, faster than the static speed threshold.
+    const V3 d = P.position[i] - P.position[j];
+    const double dist = norm(d);
+    if (dist <= 0.0) continue;
+    const V3 n = (1.0 / dist) * d;
+    const double overlap = P.radius[i] + P.radius[j] - dist;
+    const double ai = P.radius[i] - 0.5 * overlap, aj = P.radius[j] - 0.5 * overlap;
+    const V3 v_ij = P.velocity[i] - P.velocity[j] +
+                    cross(n, ai * P.angular_velocity[i] + aj * P.angular_velocity[j]);
+    const V3 slip = v_ij - dot(v_ij, n) * n;
+    if (norm(slip) >= config_.static_speed) ++sliding;
   }
   StaticMeasures m;
   for (std::size_t i = 0; i < P.size(); ++i) {

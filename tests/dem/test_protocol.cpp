@@ -264,6 +264,43 @@ TEST(Protocol, RestingRattlersLetTheAllParticleCriterionHold) {
   EXPECT_GT(rested, 0u);
 }
 
+TEST(Protocol, AContactAtTheCoulombLimitSlidesOnlyWhenItSlips) {
+  // The engine flags a contact whose tangential force is at the limit, moving or not: the
+  // static criterion counts it as sliding only when the contact point slips faster than the
+  // static speed threshold.
+  Simulation sim = *prepared().sim;
+  auto& Q = sim.mutable_pairs();
+  std::size_t flagged = 0, contacts = 0;
+  std::size_t first = Q.size();
+  for (std::size_t k = 0; k < Q.size(); ++k) {
+    if (!(Q.state[k] & Simulation::touching_bit)) continue;
+    ++contacts;
+    Q.state[k] |= Simulation::sliding_bit;
+    ++flagged;
+    if (first == Q.size()) first = k;
+  }
+  ASSERT_GT(flagged, 1u);
+  for (V3& v : sim.particles.velocity) v = V3{};
+  for (V3& w : sim.particles.angular_velocity) w = V3{};
+  ProtocolConfig p = tiny_config().protocol;
+  p.static_speed = 1e-8;
+  const Protocol protocol(p);
+  EXPECT_EQ(protocol.static_measures(sim).sliding_fraction, 0.0);
+  // One particle of the first contact moves tangentially to that contact: its contacts slip.
+  const std::size_t i = Q.i[first], j = Q.j[first];
+  const V3 d = sim.particles.position[i] - sim.particles.position[j];
+  const V3 n = (1.0 / norm(d)) * d;
+  const V3 helper = std::fabs(n[0]) < 0.9 ? V3{1.0, 0.0, 0.0} : V3{0.0, 1.0, 0.0};
+  const V3 tangent = cross(n, helper);
+  sim.particles.velocity[i] = (1e-6 / norm(tangent)) * tangent;
+  const double fraction = protocol.static_measures(sim).sliding_fraction;
+  EXPECT_GE(fraction, 1.0 / static_cast<double>(contacts));
+  EXPECT_LT(fraction, 1.0);
+  // The same slip below the threshold does not count.
+  sim.particles.velocity[i] = (1e-9 / norm(tangent)) * tangent;
+  EXPECT_EQ(protocol.static_measures(sim).sliding_fraction, 0.0);
+}
+
 TEST(Protocol, RateControlHoldsTheInertialNumber) {
   TestRun r = copy(prepared());
   ProtocolConfig p = tiny_config().protocol;
