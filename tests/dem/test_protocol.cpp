@@ -67,6 +67,17 @@ const TestRun& prepared() {
   return run;
 }
 
+// Particle-particle contacts of each particle (0: a rattler, unless it touches a wall).
+std::vector<int> particle_contact_counts(const Simulation& sim) {
+  std::vector<int> count(sim.particles.size(), 0);
+  for (std::size_t k = 0; k < sim.pairs().size(); ++k)
+    if (sim.pairs().state[k] & Simulation::touching_bit) {
+      ++count[sim.pairs().i[k]];
+      ++count[sim.pairs().j[k]];
+    }
+  return count;
+}
+
 TestRun copy(const TestRun& r) {
   return {std::make_unique<Simulation>(*r.sim), r.protocol};
 }
@@ -182,12 +193,7 @@ TEST(Protocol, StaticCriterionAveragesOverAllParticlesByDefault) {
   // 1 rad/s blocks the source's criterion (all particles), not the skeleton's (touching).
   const TestRun& r = prepared();
   const Simulation& sim = *r.sim;
-  std::vector<int> count(sim.particles.size(), 0);
-  for (std::size_t k = 0; k < sim.pairs().size(); ++k)
-    if (sim.pairs().state[k] & Simulation::touching_bit) {
-      ++count[sim.pairs().i[k]];
-      ++count[sim.pairs().j[k]];
-    }
+  const std::vector<int> count = particle_contact_counts(sim);
   const auto rattler = std::find(count.begin(), count.end(), 0);
   if (rattler == count.end()) GTEST_SKIP() << "the prepared sample has no rattler";
   for (const StaticAverage average : {StaticAverage::all, StaticAverage::touching}) {
@@ -216,12 +222,7 @@ TEST(Protocol, RestingRattlersLetTheAllParticleCriterionHold) {
   // check sees the network only, and the particles with a contact keep their motion.
   const TestRun& r = prepared();
   const Simulation& sim = *r.sim;
-  std::vector<int> count(sim.particles.size(), 0);
-  for (std::size_t k = 0; k < sim.pairs().size(); ++k)
-    if (sim.pairs().state[k] & Simulation::touching_bit) {
-      ++count[sim.pairs().i[k]];
-      ++count[sim.pairs().j[k]];
-    }
+  const std::vector<int> count = particle_contact_counts(sim);
   const auto found = std::find(count.begin(), count.end(), 0);
   if (found == count.end()) GTEST_SKIP() << "the prepared sample has no rattler";
   const auto rattler = static_cast<std::size_t>(found - count.begin());
