@@ -22,7 +22,8 @@ std::string dem_headline(const std::map<std::string, double>& q) {
     return it->second;
   };
   std::string text;
-  if (const auto cycles = value("cycles")) {
+  // A run that never sheared (prepare_only, or stopped in preparation) reports the sample.
+  if (const auto cycles = value("cycles"); cycles && *cycles > 0) {
     const auto n = value("cycles_to_liquefaction");
     text = n ? fmt::format("liquefied at N = {:g}", *n)
              : fmt::format("not liquefied in N = {:g}", *cycles);

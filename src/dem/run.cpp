@@ -404,27 +404,41 @@ RunSummary run(const RunConfig& config, const std::filesystem::path& out_dir, bo
     snapshot();
   }
 
-  // Progress: preparation by the box volume towards a random close packing estimate, then
-  // by the mean speed's decay towards the static threshold (both logarithmic); shearing by
-  // the stop rules (Protocol::shear_progress).
+  // Progress: preparation by the box volume towards a random close packing estimate (60 %),
+  // then by the slowest of the static criterion's three measures (40 %): each one's
+  // logarithmic way from where the phase (or the resumed run) found it to its threshold, so a
+  // measure that stalls holds the percentage and the ETA grows; shearing by the stop rules
+  // (Protocol::shear_progress).
   std::optional<Progress> prep_progress, shear_progress;
   if (protocol.state().phase == Phase::compress || protocol.state().phase == Phase::equilibrate)
     prep_progress.emplace("dem preparation", 1.0, "", ProgressOptions{.quiet = quiet});
   double solid_volume = 0.0;
   for (const double r : sim.particles.radius) solid_volume += 4.0 / 3.0 * M_PI * r * r * r;
   const double volume_start = sim.box_volume(), volume_estimate = solid_volume / 0.62;
-  double speed_start = -1.0, prep_done = 0.0;
-  auto preparation_fraction = [&](double mean_speed) {
+  struct CriterionStart {
+    double speed = -1.0, spin = -1.0, sliding = -1.0;
+  } criterion_start;
+  double prep_done = 0.0;
+  // The fraction of the way, logarithmically, from `start` (set on the first call, at least a
+  // decade above the threshold) down to `threshold`; 1 once below it.
+  auto way_down = [](double& start, double current, double threshold) {
+    if (current < threshold) return 1.0;
+    if (start < 0.0) start = std::max(current, 10.0 * threshold);
+    return std::clamp(std::log(start / current) / std::log(start / threshold), 0.0, 0.999);
+  };
+  auto preparation_fraction = [&] {
     if (protocol.state().phase == Phase::compress) {
       const double f =
           std::log(volume_start / sim.box_volume()) / std::log(volume_start / volume_estimate);
       prep_done = std::max(prep_done, 0.6 * std::clamp(f, 0.0, 0.999));
-    } else if (mean_speed > 0.0) {
-      if (speed_start < 0.0)
-        speed_start = std::max(mean_speed, 10.0 * config.protocol.static_speed);
-      const double f =
-          std::log(speed_start / mean_speed) / std::log(speed_start / config.protocol.static_speed);
-      prep_done = std::max(prep_done, 0.6 + 0.4 * std::clamp(f, 0.0, 0.999));
+    } else if (protocol.state().phase == Phase::equilibrate) {
+      const StaticMeasures c = protocol.static_measures(sim);
+      const ProtocolConfig& pc = config.protocol;
+      const double f = std::min(
+          {way_down(criterion_start.speed, c.mean_speed, pc.static_speed),
+           way_down(criterion_start.spin, c.mean_angular_speed, pc.static_angular_speed),
+           way_down(criterion_start.sliding, c.sliding_fraction, pc.static_sliding_fraction)});
+      prep_done = std::max(prep_done, 0.6 + 0.4 * std::min(f, 0.999));
     }
     return prep_done;
   };
@@ -454,7 +468,7 @@ RunSummary run(const RunConfig& config, const std::filesystem::path& out_dir, bo
           c.mean_angular_speed, c.sliding_fraction));
     }
     if (prep_progress && st.phase != Phase::shear && st.phase != Phase::done)
-      prep_progress->update(preparation_fraction(protocol.static_measures(sim).mean_speed));
+      prep_progress->update(preparation_fraction());
   };
   if (protocol.state().phase == Phase::shear)
     shear_progress.emplace("dem", 1.0, "", ProgressOptions{.quiet = quiet});
@@ -534,7 +548,7 @@ RunSummary run(const RunConfig& config, const std::filesystem::path& out_dir, bo
       if (shear_progress)
         shear_progress->update(protocol.shear_progress());
       else if (prep_progress)
-        prep_progress->update(preparation_fraction(0.0));
+        prep_progress->update(preparation_fraction());
     }
     if (sim.time >= extras.next_vtk_time) {
       snapshot();

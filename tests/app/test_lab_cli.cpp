@@ -235,6 +235,23 @@ TEST_F(LabCli, InterruptedSweepWritesBlanksForMembersThatNeverRan) {
   EXPECT_EQ(read_json(out / "member-00" / "run.json")["status"], "interrupted");
 }
 
+TEST(DemCli, APreparationEndsAtFullPercentWithTheSampleAsItsHeadline) {
+  TempDir dir;
+  const fs::path example = source_dir() / "examples" / "dem" / "10-prepare-mu015.toml";
+  const fs::path out = dir / "out";
+  const ProcessResult r = run_process(
+      {liquefy_executable().string(), "dem", example.string(), "--reduced", "--out", out.string()},
+      {"OMP_NUM_THREADS=1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string last = last_line(r.out);
+  EXPECT_TRUE(contains_regex(last,
+                             " — sample e = [0-9.]+, p = [0-9.]+ kPa, coordination number "
+                             "z = [0-9.]+$"))
+      << last;
+  EXPECT_EQ(last.find("liquefied"), std::string::npos) << last;
+  EXPECT_NE(r.out.find("dem preparation: 100.0%"), std::string::npos) << r.out;
+}
+
 TEST(DemCli, CtrlCThroughTimeoutAlwaysFinalisesADemRun) {
   TempDir dir;
   const fs::path example = source_dir() / "examples" / "dem" / "00-ci-small.toml";
