@@ -60,6 +60,8 @@ void run_continuum(liquefy::app::RunContext& ctx) {
     summary["materials"].push_back(entry);
     warnings.insert(warnings.end(), m.spec.warnings.begin(), m.spec.warnings.end());
   }
+  for (std::string& warning : liquefy::continuum::material_retry_warnings(result.quantities))
+    warnings.push_back(std::move(warning));
   summary["warnings"] = warnings;
   ctx.warnings.insert(ctx.warnings.end(), warnings.begin(), warnings.end());
   ctx.manifest.extra_json = summary.dump();

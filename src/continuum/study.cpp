@@ -208,6 +208,26 @@ std::vector<VariantSpec> read_variants(io::TableReader& root) {
   return variants;
 }
 
+std::vector<std::string> material_retry_warnings(const std::map<std::string, double>& quantities) {
+  constexpr std::string_view key = "material_retries";
+  std::vector<std::string> warnings;
+  for (const auto& [name, value] : quantities) {
+    // A run's total, not its per-stage shares (`stage.<k>.material_retries`) nor the study's
+    // copies of it (`summary.<variant>.…`, `summary.ratio.<variant>.…`).
+    const bool total =
+        name == key || (name.ends_with(key) && name.size() > key.size() &&
+                        name[name.size() - key.size() - 1] == '.' &&
+                        name.find("stage.") == std::string::npos && !name.starts_with("summary."));
+    if (!total || !(value > 0)) continue;
+    const std::string run = name == key ? "the run" : name.substr(0, name.size() - key.size() - 1);
+    warnings.push_back(fmt::format(
+        "{}: {:.0f} material updates failed with the default integration and were retried "
+        "(docs/continuum.md, \"Material update retries\"); stage.<k>.material_retries says where",
+        run, value));
+  }
+  return warnings;
+}
+
 std::vector<SummaryRow> summary_rows(const CaseConfig& config,
                                      const std::map<std::string, double>& q) {
   std::vector<SummaryRow> rows;

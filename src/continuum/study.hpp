@@ -35,6 +35,11 @@ using SummaryRow = std::pair<std::string, double>;
 std::vector<SummaryRow> summary_rows(const CaseConfig& config,
                                      const std::map<std::string, double>& quantities);
 
+/// One warning per run (a variant's quantities are `<variant>.material_retries`) whose material
+/// updates failed and were retried: the run went on, but its results rest on updates the default
+/// integration could not take (docs/continuum.md, "Material update retries").
+std::vector<std::string> material_retry_warnings(const std::map<std::string, double>& quantities);
+
 /// `liquefy continuum`: one model, or every [[variant]] of the case (runner-owned keys
 /// [reduced], [[check]] and `command` are accepted). Quantities of a variant are published as
 /// `<variant>.<quantity>`, the summary as `summary.<variant>.<row>` and

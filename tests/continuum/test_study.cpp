@@ -113,6 +113,25 @@ continuum::SlopeRunResult run(const std::string& text, const fs::path& dir,
 }
 }  // namespace
 
+TEST(Study, RetriedMaterialUpdatesWarnOncePerRun) {
+  // One model: its total; a study: each variant's total, never the per-stage shares nor the
+  // summary's copies; no retries, no warning.
+  EXPECT_TRUE(liquefy::continuum::material_retry_warnings({{"material_retries", 0.0}}).empty());
+  const auto single = liquefy::continuum::material_retry_warnings(
+      {{"material_retries", 47.0}, {"stage.6.material_retries", 47.0}});
+  ASSERT_EQ(single.size(), 1u);
+  EXPECT_EQ(single[0].rfind("the run: 47 material updates failed", 0), 0u) << single[0];
+  const auto study =
+      liquefy::continuum::material_retry_warnings({{"reference.material_retries", 0.0},
+                                                   {"sf.material_retries", 3.0},
+                                                   {"sf.stage.6.material_retries", 3.0},
+                                                   {"summary.sf.material_retries", 3.0},
+                                                   {"summary.ratio.sf.material_retries", 1.0},
+                                                   {"sf.drift_material_retries_x", 5.0}});
+  ASSERT_EQ(study.size(), 1u);
+  EXPECT_EQ(study[0].rfind("sf: 3 material updates failed", 0), 0u) << study[0];
+}
+
 TEST(Study, VariantsRunIntoTheirFoldersAndAreCompared) {
   const auto dir = fresh_dir("two");
   const auto result = run(kStudy, dir);
