@@ -227,7 +227,7 @@ class Model {
   /// Averaged states that drift_correct could not return to the surface (the triangle kept
   /// its own integrated state instead), summed over zones.
   std::uint64_t drift_fallbacks() const;
-  /// Attempts of retry_update (failed material updates taken again; each attempt counts),
+  /// Attempts of update_with_retries (failed material updates taken again; each attempt counts),
   /// summed over zones since the start of the run.
   std::uint64_t material_retries() const;
   /// Material update calls and their sub-increments since the start of the run (what the
@@ -260,8 +260,8 @@ class Model {
     double reference_vertical_stress = 0.0;  ///< σ'_v0, compression positive
     std::uint64_t drift_corrections = 0;     ///< averaged states returned by drift_correct
     std::uint64_t drift_fallbacks = 0;       ///< averaged states drift_correct could not return
-    std::uint64_t retries = 0;               ///< failed updates taken again in parts (retry_update)
-    std::uint64_t retries_failed = 0;        ///< of which every part count failed too
+    std::uint64_t retries = 0;               ///< attempts of update_with_retries on failed updates
+    std::uint64_t retries_failed = 0;        ///< failed updates every attempt failed on too
     std::uint64_t updates = 0;               ///< material update calls (cost accounting)
     std::uint64_t substeps = 0;              ///< their sub-increments
   };
@@ -345,10 +345,11 @@ struct RetryCount {
   std::uint64_t failed = 0;
 };
 
-/// material::update, and when it fails the documented retry (docs/continuum.md, "Material
-/// update retries"): the same integration with 10 × the cutting-plane iterations, then
-/// error-controlled sub-stepping on the whole increment and in 4 and 16 parts. Returns the
-/// first success, else the failed plain update.
+/// material::update, and when it fails the documented retry ladder (docs/continuum.md,
+/// "Material update retries"): the same integration with 10 and 100 × the cutting-plane
+/// iterations on the whole increment, 10 × in 4 and in 16 parts, then error-controlled
+/// sub-stepping on the whole increment and in 4 and 16 parts. Returns the first result that is
+/// not `failed` (an `unreliable` one included), else the failed plain update.
 /// The same in place (what the zone pass uses): `state` becomes the first successful result and
 /// is left as it was when every attempt failed; returns that update's info (the failed plain
 /// update's, its sub-increments summed over the attempts, when all failed).
