@@ -126,6 +126,28 @@ int main(int argc, char** argv) {
     Simulation sim(params, EngineOptions{.dt = 1e-8, .skin = 1e-4, .threads = 1});
     CheckpointExtras extras;
     load_checkpoint(argv[1], sim, extras);
+    // Experiments on the contact law and the step (environment, unset = the checkpoint's):
+    // PROBE_DT_SCALE scales the time step, PROBE_GAMMA_R / PROBE_GAMMA_T set gamma_r = gamma_o
+    // and gamma_t as ratios of gamma_n.
+    if (const char* s = std::getenv("PROBE_DT_SCALE")) sim.set_dt(sim.dt() * std::atof(s));
+    {
+      ContactParams c = sim.contact_params();
+      if (const char* s = std::getenv("PROBE_GAMMA_R"))
+        c.gamma_r_ratio = c.gamma_o_ratio = std::atof(s);
+      if (const char* s = std::getenv("PROBE_GAMMA_T")) c.gamma_t_ratio = std::atof(s);
+      sim.set_contact(c);
+    }
+    // PROBE_OFFSET [m] moves the whole sample and its walls by the same vector (1, 1, 1)
+    // times it: the physics is translation invariant, the positions' rounding is not.
+    if (const char* s = std::getenv("PROBE_OFFSET")) {
+      const double offset = std::atof(s);
+      for (std::size_t i = 0; i < sim.particles.size(); ++i)
+        sim.particles.position[i] += V3{offset, offset, offset};
+      for (Wall& w : sim.walls) w.position += offset;
+    }
+    fmt::print("dt {:.4g} s  gamma_t/n {:.3g}  gamma_r/n {:.3g}  mu_s {:.3g}\n", sim.dt(),
+               sim.contact_params().gamma_t_ratio, sim.contact_params().gamma_r_ratio,
+               sim.contact_params().mu_s);
     ProtocolConfig config;
     config.mu_compress = argc > 5 ? std::atof(argv[5]) : 0.15;
     config.servo_wave_crossings = argc > 6 ? std::atof(argv[6]) : 5.0;
