@@ -47,6 +47,8 @@ void run_dem(liquefy::app::RunContext& ctx) {
   const liquefy::dem::RunSummary summary = liquefy::dem::run(config, ctx.out_dir, ctx.quiet);
   ctx.quantities = summary.quantities;
   ctx.headline = dem_headline(summary.quantities);
+  // Into run.json's warnings, as the lab and continuum runs do (the count stays in summary).
+  ctx.warnings.insert(ctx.warnings.end(), summary.warnings.begin(), summary.warnings.end());
   std::string extra = "{";
   bool first = true;
   for (const auto& [key, value] : summary.quantities) {

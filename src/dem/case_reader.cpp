@@ -128,6 +128,9 @@ RunConfig read_run_config(io::TableReader root) {
                            : StaticAverage::touching;
     p.rest_rattlers = t.boolean("rest_rattlers", true);
     p.check_interval = t.real("check_interval_s", io::Range::positive(), 1e-5);
+    p.static_floor_window = t.real("static_floor_window_s", io::Range::non_negative(), 0.0);
+    p.static_floor_max_ratio =
+        t.real("static_floor_max_ratio", io::Range{1.0, HUGE_VAL, false, false}, 10.0);
     p.max_preparation_time = t.real("max_preparation_time_s", io::Range::positive(), 1.0);
     p.mu_shear = t.real("mu_shear", io::Range::non_negative(), 0.5);
     p.v_z = t.real("v_z_m_per_s", io::Range::positive(), 1e-3);

@@ -357,6 +357,24 @@ bool Protocol::static_criterion(const Simulation& sim) const {
          m.sliding_fraction < config_.static_sliding_fraction;
 }
 
+double Protocol::static_ratio(const StaticMeasures& m) const {
+  if (m.contacts == 0 || m.counted == 0) return HUGE_VAL;
+  return std::max({m.mean_speed / config_.static_speed,
+                   m.mean_angular_speed / config_.static_angular_speed,
+                   m.sliding_fraction / config_.static_sliding_fraction});
+}
+
+bool StaticFloor::reached(double time, double ratio) {
+  if (!(window_ > 0.0) || !std::isfinite(ratio)) return false;
+  // A new window whenever the worst measure halves: the packing is still settling.
+  if (start_ < 0.0 || ratio < 0.5 * start_ratio_) {
+    start_ = time;
+    start_ratio_ = ratio;
+    return false;
+  }
+  return time - start_ >= window_ && ratio <= max_ratio_;
+}
+
 StepEvents Protocol::advance(Simulation& sim) {
   StepEvents ev;
   if (state_.phase == Phase::done) return ev;
@@ -383,8 +401,9 @@ StepEvents Protocol::advance(Simulation& sim) {
               m.mean_angular_speed, m.sliding_fraction),
           {.key = "protocol.max_preparation_time_s",
            .value = fmt::format("{}", config_.max_preparation_time),
-           .allowed = "a longer time, a faster servo, looser static thresholds or static_average = "
-                      "\"touching\" (free rattlers keep their spin)"});
+           .allowed = "a longer time, a faster servo, looser static thresholds, the floor rule "
+                      "(protocol.static_floor_window_s) or static_average = \"touching\" (free "
+                      "rattlers keep their spin)"});
     }
     update_servo_gain(sim);
     if (state_.phase == Phase::compress && config_.approach_speed > 0.0 && !state_.approach_done &&
@@ -394,11 +413,14 @@ StepEvents Protocol::advance(Simulation& sim) {
     }
     if (sim.time >= state_.next_check_time) {
       state_.next_check_time = sim.time + config_.check_interval;
+      const bool held = state_.phase == Phase::equilibrate && stresses_at_target(sim);
+      const bool static_now = held && static_criterion(sim);
+      ev.at_floor =
+          held && !static_now && floor_.reached(sim.time, static_ratio(static_measures(sim)));
       if (state_.phase == Phase::compress && !approaching(sim) && stresses_at_target(sim)) {
         enter(sim, Phase::equilibrate);
         ev.phase_changed = true;
-      } else if (state_.phase == Phase::equilibrate && stresses_at_target(sim) &&
-                 static_criterion(sim)) {
+      } else if (static_now || ev.at_floor) {
         enter(sim, Phase::shear);
         ev.phase_changed = true;
         ev.prepared = true;

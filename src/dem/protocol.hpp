@@ -71,8 +71,16 @@ struct ProtocolConfig {
   /// each collision re-excites the network: without this the source's all-particle
   /// criterion is out of reach (docs/dem.md, "Why equilibration needs resting rattlers").
   bool rest_rattlers = true;
-  double check_interval = 1e-5;       ///< simulated seconds between static-criterion checks
-  double max_preparation_time = 1.0;  ///< [s] of simulated time (input error if exceeded)
+  double check_interval = 1e-5;  ///< simulated seconds between static-criterion checks
+  /// The static criterion's floor rule (0: off, the source's criterion alone). A packing
+  /// whose worst measure (the largest of mean speed, mean spin and sliding fraction over its
+  /// threshold) has not halved within this much simulated time, and sits at most
+  /// static_floor_max_ratio times above its threshold, is prepared "at its floor": what is
+  /// left is a noise floor of the step, not a decay (docs/dem.md, "The spin floor"). The
+  /// window is not checkpointed: a resumed run starts a new one.
+  double static_floor_window = 0.0;      ///< [s] simulated
+  double static_floor_max_ratio = 10.0;  ///< the worst measure over its threshold, at most
+  double max_preparation_time = 1.0;     ///< [s] of simulated time (input error if exceeded)
   // Cyclic shearing
   double mu_shear = 0.5;
   double v_z = 1e-3;  ///< rate of change of the box height |dl_z/dt| [m/s]
@@ -149,6 +157,7 @@ struct StepEvents {
   bool half_cycle_finished = false;
   bool liquefied = false;  ///< a liquefaction event started this step
   bool prepared = false;   ///< the static criterion held: the sample is prepared
+  bool at_floor = false;   ///< prepared by the floor rule, not by the thresholds
   HalfCycle half_cycle;
 };
 
@@ -156,6 +165,20 @@ struct StepEvents {
 struct StaticMeasures {
   double mean_speed = 0.0, mean_angular_speed = 0.0, sliding_fraction = 0.0;
   std::size_t counted = 0, contacts = 0;
+};
+
+/// The static criterion's floor rule (ProtocolConfig::static_floor_window): fed the worst
+/// static ratio at each check, it says when that ratio has gone a whole window without
+/// halving while at most max_ratio. A window starts at the first check and again at every
+/// halving.
+class StaticFloor {
+ public:
+  StaticFloor(double window, double max_ratio) : window_(window), max_ratio_(max_ratio) {}
+  bool reached(double time, double ratio);
+
+ private:
+  double window_, max_ratio_;
+  double start_ = -1.0, start_ratio_ = 0.0;
 };
 
 class Protocol {
@@ -188,6 +211,9 @@ class Protocol {
   double controlled_v_z(const Simulation& sim, double p) const;
   /// What the static criterion sees now (means over the particles it averages over).
   StaticMeasures static_measures(const Simulation& sim) const;
+  /// The largest of the three static measures over its threshold (the criterion holds
+  /// when it is below 1).
+  double static_ratio(const StaticMeasures& m) const;
   /// Sets the particles without any particle or wall contact at rest; returns how many.
   static std::size_t rest_rattlers(Simulation& sim);
   /// eps_ii = -(l_i - L_i)/L_i (compression positive) from the wall positions.
@@ -210,6 +236,8 @@ class Protocol {
   ProtocolConfig config_;
   ProtocolState state_;
   double contact_duration_ = 0.0;
+  StaticFloor floor_{config_.static_floor_window,
+                     config_.static_floor_max_ratio};  ///< not checkpointed
 };
 
 }  // namespace liquefy::dem

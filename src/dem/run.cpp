@@ -508,6 +508,25 @@ RunSummary run(const RunConfig& config, const std::filesystem::path& out_dir, bo
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         summary.quantities["prepared.time_s"] = sim.time;
         summary.quantities["prepared.steps"] = static_cast<double>(sim.steps);
+        {
+          const StaticMeasures c = protocol.static_measures(sim);
+          const ProtocolConfig& pc = config.protocol;
+          summary.quantities["prepared.mean_speed_m_per_s"] = c.mean_speed;
+          summary.quantities["prepared.mean_angular_speed_rad_per_s"] = c.mean_angular_speed;
+          summary.quantities["prepared.sliding_fraction"] = c.sliding_fraction;
+          summary.quantities["prepared.at_floor"] = ev.at_floor ? 1.0 : 0.0;
+          if (ev.at_floor) {
+            const std::string w = fmt::format(
+                "warning: the sample is prepared at its floor, not by the static thresholds: "
+                "mean speed {:.3g} m/s (threshold {:.3g}), spin {:.3g} rad/s ({:.3g}), sliding "
+                "{:.4f} ({:.4f}); its worst measure has not halved in "
+                "protocol.static_floor_window_s = {:.4g} s",
+                c.mean_speed, pc.static_speed, c.mean_angular_speed, pc.static_angular_speed,
+                c.sliding_fraction, pc.static_sliding_fraction, pc.static_floor_window);
+            say(w);
+            summary.warnings.push_back(w);
+          }
+        }
         write_particle_file(out_dir / "prepared_particles.txt", sim);
         write_sample_file(out_dir / "prepared_sample.txt.gz", sim,
                           {fmt::format("prepared by liquefy dem: mu_s = {}, sigma_w = {} kPa, {} "

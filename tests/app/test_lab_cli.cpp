@@ -252,6 +252,27 @@ TEST(DemCli, APreparationEndsAtFullPercentWithTheSampleAsItsHeadline) {
   EXPECT_NE(r.out.find("dem preparation: 100.0%"), std::string::npos) << r.out;
 }
 
+TEST(DemCli, APreparationAtItsFloorSaysSoInRunJsonAndWarns) {
+  // The reduced mu_s = 0.15 preparation with a spin threshold nothing reaches: the floor rule
+  // prepares it, run.json flags it and carries the measures and one warning.
+  TempDir dir;
+  const fs::path example = source_dir() / "examples" / "dem" / "10-prepare-mu015.toml";
+  const fs::path out = dir / "out";
+  const ProcessResult r = run_process(
+      {liquefy_executable().string(), "dem", example.string(), "--reduced", "--out", out.string(),
+       "--set", "protocol.static_angular_speed_rad_per_s=1e-30", "--set",
+       "protocol.static_floor_window_s=2e-4", "--set", "protocol.static_floor_max_ratio=1e300"},
+      {"OMP_NUM_THREADS=1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto run = read_json(out / "run.json");
+  const auto& q = run["summary"];
+  EXPECT_EQ(q["prepared.at_floor"].get<double>(), 1.0) << run.dump(2);
+  EXPECT_GT(q["prepared.mean_angular_speed_rad_per_s"].get<double>(), 1e-30);
+  ASSERT_EQ(run["warnings"].size(), 1u) << run.dump(2);
+  EXPECT_NE(run["warnings"][0].get<std::string>().find("prepared at its floor"), std::string::npos)
+      << run["warnings"][0];
+}
+
 TEST(DemCli, CtrlCThroughTimeoutAlwaysFinalisesADemRun) {
   TempDir dir;
   const fs::path example = source_dir() / "examples" / "dem" / "00-ci-small.toml";

@@ -302,6 +302,51 @@ TEST(Protocol, AContactAtTheCoulombLimitSlidesOnlyWhenItSlips) {
   EXPECT_EQ(protocol.static_measures(sim).sliding_fraction, 0.0);
 }
 
+TEST(StaticFloor, AcceptsAFloorAfterAWholeWindowWithoutHalvingAndOnlyThere) {
+  // A ratio that halves every 0.6 windows keeps restarting the window: never a floor.
+  StaticFloor decaying(1.0, 10.0);
+  for (int k = 0; k <= 100; ++k)
+    EXPECT_FALSE(decaying.reached(0.1 * k, 8.0 * std::pow(0.5, 0.1 * k / 0.6))) << k;
+  // A ratio that fluctuates between 4 and 7 is a floor once a whole window has passed.
+  StaticFloor flat(1.0, 10.0);
+  int first = -1;
+  for (int k = 0; k <= 30 && first < 0; ++k)
+    if (flat.reached(0.1 * k, k % 2 == 0 ? 7.0 : 4.0)) first = k;
+  EXPECT_EQ(first, 10);
+  // Above max_ratio it is not accepted however long it stays; off when the window is 0.
+  StaticFloor high(1.0, 10.0), off(0.0, 10.0);
+  for (int k = 0; k <= 50; ++k) {
+    EXPECT_FALSE(high.reached(0.1 * k, 12.0)) << k;
+    EXPECT_FALSE(off.reached(0.1 * k, 2.0)) << k;
+  }
+}
+
+TEST(Protocol, TheFloorRulePreparesASampleWhoseSpinCannotReachItsThreshold) {
+  // A spin threshold no packing reaches (1e-30 rad/s) keeps the source's criterion from ever
+  // holding; with the floor rule the sample is prepared once its worst measure has not
+  // halved within the window, and the event says so. Without it the phase stays.
+  for (const bool floor : {true, false}) {
+    Simulation sim = *prepared().sim;
+    ProtocolConfig p = tiny_config().protocol;
+    p.static_angular_speed = 1e-30;
+    p.static_speed = 1e300;
+    p.static_sliding_fraction = 1.0;
+    p.stress_tolerance = 0.5;
+    p.static_floor_window = floor ? 20 * p.check_interval : 0.0;
+    p.static_floor_max_ratio = HUGE_VAL;
+    Protocol protocol(p);
+    protocol.state().phase = Phase::equilibrate;
+    protocol.state().next_check_time = sim.time;
+    protocol.begin(sim);
+    const double end = sim.time + 200 * p.check_interval;
+    bool at_floor = false;
+    while (sim.time < end && protocol.state().phase == Phase::equilibrate)
+      at_floor = protocol.advance(sim).at_floor || at_floor;
+    EXPECT_EQ(protocol.state().phase == Phase::shear, floor) << "floor rule " << floor;
+    EXPECT_EQ(at_floor, floor);
+  }
+}
+
 TEST(Protocol, RateControlHoldsTheInertialNumber) {
   TestRun r = copy(prepared());
   ProtocolConfig p = tiny_config().protocol;
