@@ -154,10 +154,29 @@ std::size_t stage_count(const std::string& case_text) {
   }
 }
 
+MemberResult unchecked_member_result(const Target& target, std::size_t member, const RunResult& run,
+                                     double missing_penalty);
+
 }  // namespace
 
 MemberResult member_result(const Target& target, std::size_t member, const RunResult& run,
                            double missing_penalty) {
+  MemberResult result = unchecked_member_result(target, member, run, missing_penalty);
+  // A NaN or infinite residual (a run whose output holds one) would reach NLopt, whose
+  // simplex and trust-region steps do not survive it: it counts as a missing result.
+  if (std::all_of(result.residuals.begin(), result.residuals.end(),
+                  [](double r) { return std::isfinite(r); }))
+    return result;
+  MemberResult missing;
+  missing.note = "the run's result is not finite (NaN or infinity): counted as missing";
+  missing.residuals = {missing_penalty};
+  return missing;
+}
+
+namespace {
+
+MemberResult unchecked_member_result(const Target& target, std::size_t member, const RunResult& run,
+                                     double missing_penalty) {
   if (!run.error.empty()) {
     MemberResult failed;
     failed.note = "the run failed: " + run.error;
@@ -257,6 +276,8 @@ MemberResult member_result(const Target& target, std::size_t member, const RunRe
   result.residuals = {missing_penalty};
   return result;
 }
+
+}  // namespace
 
 Evaluator::Evaluator(const Spec& spec, unsigned threads)
     : spec_(spec), threads_(lab::sweep_threads(threads)) {

@@ -70,6 +70,35 @@ TEST(CalibrateMetrics, SemifluidizedStrainAtALevelOfL) {
   EXPECT_DOUBLE_EQ(*sf.smooth, 1.5);
 }
 
+TEST(CalibrateMetrics, ANonFiniteResultCountsAsMissingNotAsANaNForTheOptimiser) {
+  // A curve target on a run whose y column holds a NaN where the data point falls.
+  Target target;
+  target.metric = Metric::curve;
+  target.members = {Member{}};
+  target.rel_tolerance = 0.1;
+  CurveData curve;
+  curve.x = "x";
+  curve.y = "y";
+  curve.xs = {0.5};
+  curve.ys = {1.0};
+  curve.weights = {1.0};
+  target.curve = curve;
+  RunResult run;
+  run.columns["x"] = {0.0, 1.0};
+  run.columns["y"] = {0.0, std::nan("")};
+  run.row_stage = {0, 0};
+  const MemberResult r = member_result(target, 0, run, 10);
+  ASSERT_EQ(r.residuals.size(), 1u);
+  EXPECT_EQ(r.residuals[0], 10.0);
+  EXPECT_FALSE(r.reached);
+  EXPECT_NE(r.note.find("not finite"), std::string::npos) << r.note;
+  // The same run with finite values is scored.
+  run.columns["y"] = {0.0, 2.0};
+  const MemberResult ok = member_result(target, 0, run, 10);
+  EXPECT_TRUE(ok.reached);
+  EXPECT_NEAR(ok.residuals.at(0), 0.0, 1e-12);
+}
+
 TEST(CalibrateMetrics, DoubleAmplitudeSlidesOverTwoHalfCycles) {
   RunResult run = four_half_cycles();
   // Peak-to-peak over half-cycles (0,1): 0.015; (1,2): 0.03; (2,3): 0.06.
