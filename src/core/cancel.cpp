@@ -11,6 +11,7 @@ namespace {
 std::atomic<bool> g_requested{false};
 std::atomic<long long> g_first_signal_ns{0};
 std::atomic<int> g_finalising{0};
+std::atomic<bool> g_exit_on_repeat{true};
 static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
 static_assert(std::atomic<long long>::is_always_lock_free,
               "the signal handler needs lock-free time");
@@ -28,7 +29,8 @@ extern "C" void on_signal(int /*signal_number*/) {
     return;
   }
   const long long grace = static_cast<long long>(kRepeatGraceSeconds * 1e9);
-  if (now - g_first_signal_ns.load() < grace || g_finalising.load() > 0) return;
+  if (!g_exit_on_repeat.load() || now - g_first_signal_ns.load() < grace || g_finalising.load() > 0)
+    return;
   static const char note[] =
       "\nliquefy: second interrupt: stopping without finalising the output (exit 4)\n";
   (void)!::write(STDERR_FILENO, note, sizeof note - 1);
@@ -52,6 +54,9 @@ void request() {
 }
 void reset() {
   g_requested.store(false);
+}
+void set_exit_on_repeat(bool enabled) {
+  g_exit_on_repeat.store(enabled);
 }
 
 Finalising::Finalising() {

@@ -24,6 +24,10 @@ bool requested();
 void request();
 /// Clears the flag (tests, or a driver that runs several jobs).
 void reset();
+/// Whether a late repeat exits the process (the CLI's "stop now", the default). An
+/// embedding interpreter turns it off: exiting would take the user's whole session (a
+/// Python kernel) with it, so there every repeat only asks again for the stop.
+void set_exit_on_repeat(bool enabled);
 
 /// While one is alive, repeated signals never stop the process (writing run.json, renaming
 /// result files: milliseconds of work that decide whether the output is valid).

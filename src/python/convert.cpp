@@ -204,6 +204,8 @@ InterruptScope::InterruptScope() {
   const py::object threading = py::module_::import("threading");
   active_ = threading.attr("current_thread")().is(threading.attr("main_thread")());
   cancel::reset();
+  // A late second Ctrl-C must not exit the interpreter (the CLI's "stop now").
+  cancel::set_exit_on_repeat(false);
   if (!active_) return;
   sigaction(SIGINT, nullptr, &previous_int_);
   sigaction(SIGTERM, nullptr, &previous_term_);
@@ -220,6 +222,7 @@ void InterruptScope::reinstall() {
 }
 
 InterruptScope::~InterruptScope() {
+  cancel::set_exit_on_repeat(true);
   if (!active_) return;
   sigaction(SIGINT, &previous_int_, nullptr);
   sigaction(SIGTERM, &previous_term_, nullptr);

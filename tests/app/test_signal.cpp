@@ -25,11 +25,11 @@ struct Child {
   fs::path partial = out / "series.csv.partial";
   pid_t pid = 0;
 
-  explicit Child(const std::string& case_text) {
+  explicit Child(const std::string& case_text, const char* mode = "--child-run") {
     const fs::path case_file = dir / "long.toml";
     write_text(case_file, case_text);
-    std::vector<std::string> args_storage{fs::read_symlink("/proc/self/exe").string(),
-                                          "--child-run", case_file.string(), out.string()};
+    std::vector<std::string> args_storage{fs::read_symlink("/proc/self/exe").string(), mode,
+                                          case_file.string(), out.string()};
     std::vector<char*> args;
     for (std::string& s : args_storage) args.push_back(s.data());
     args.push_back(nullptr);
@@ -114,6 +114,21 @@ TEST(Signal, LateRepeatStopsAtOnceWithTheAbandonedExitCode) {
   EXPECT_EQ(child.wait(), kExitAbandoned);
   EXPECT_EQ(read_json(child.out / "run.json")["status"], "running");
   EXPECT_TRUE(fs::exists(child.partial));
+}
+
+// Run from an embedding interpreter (Python), the same late repeat must not exit the process
+// (it would take the user's session with it): the run finalises as after a single signal.
+TEST(Signal, ALateRepeatInAnEmbeddedRunOnlyAsksAgain) {
+  Child child("[series]\ne0 = 0.7\nrows = 100000\ndelay_ms = 2\nfinalise_ms = 5000\n",
+              "--child-run-embedded");
+  ASSERT_NE(child.pid, 0);
+  ASSERT_TRUE(child.wait_until_writing());
+  ASSERT_EQ(::kill(child.pid, SIGINT), 0);
+  std::this_thread::sleep_for(std::chrono::duration<double>(cancel::kRepeatGraceSeconds + 0.5));
+  ASSERT_EQ(::kill(child.pid, SIGINT), 0);
+  EXPECT_EQ(child.wait(), 130);
+  EXPECT_EQ(read_json(child.out / "run.json")["status"], "interrupted");
+  EXPECT_FALSE(fs::exists(child.partial));
 }
 
 }  // namespace
