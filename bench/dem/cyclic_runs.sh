@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# The source's constant-volume cyclic triaxial tests (examples/dem/01..04-thesis-mu*.toml:
+# q_amp = 30 kPa, v_z = 1 mm/s, mu_s = 0.5, to the first liquefaction) from the shipped
+# samples, one thread each, in pieces: a run that was stopped (Ctrl-C, the end of a
+# session) continues from the newest checkpoint.ckpt under OUT/cyclic-muXXX/, or, when OUT
+# holds none, from examples/dem/samples/in-progress/cyclic-muXXX.ckpt.gz (a checkpoint
+# committed by an earlier session). Each piece writes OUT/cyclic-muXXX/part-N/ (dem.csv and
+# half_cycles.csv of that piece; `liquefy plot` reads each). When a run ends by its own stop
+# rule, its summary is copied to examples/dem/samples/cyclic-muXXX.run.json.
+#   bash bench/dem/cyclic_runs.sh [BUILD_DIR] [OUT]
+#   TAGS="015" bash bench/dem/cyclic_runs.sh ...   (a subset; the default is every shipped sample)
+#   NICE=15 ...                                     (lower priority on a busy machine)
+set -euo pipefail
+here=$(cd "$(dirname "$0")/../.." && pwd)
+build=${1:-$here/build/release}
+out=${2:-$here/runs/dem-cyclic}
+liquefy=$build/src/app/liquefy
+samples=${SAMPLES:-$here/examples/dem/samples}
+nice_level=${NICE:-0}
+[ -x "$liquefy" ] || { echo "no liquefy binary at $liquefy" >&2; exit 1; }
+names=(015:01 020:02 025:03 030:04)
+for entry in "${names[@]}"; do
+  tag=${entry%%:*}; nn=${entry##*:}
+  case " ${TAGS:-015 020 025 030} " in *" $tag "*) ;; *) continue ;; esac
+  [ -f "$samples/mu$tag.txt.gz" ] || { echo "mu$tag: no shipped sample, skipped"; continue; }
+  [ -f "$samples/cyclic-mu$tag.run.json" ] && { echo "mu$tag: finished ($samples/cyclic-mu$tag.run.json)"; continue; }
+  case_file=$here/examples/dem/$nn-thesis-mu$tag.toml
+  dir=$out/cyclic-mu$tag
+  mkdir -p "$dir"
+  carried=$samples/in-progress/cyclic-mu$tag.ckpt.gz
+  if [ -z "$(find "$dir" -maxdepth 1 -type d -name 'part-*')" ] && [ -f "$carried" ]; then
+    mkdir -p "$dir/part-0"
+    gunzip -c "$carried" > "$dir/part-0/checkpoint.ckpt"
+  fi
+  highest=$(find "$dir" -maxdepth 1 -type d -name 'part-*' -printf '%f\n' | sed 's/^part-//' |
+            { grep -E '^[0-9]+$' || true; } | sort -n | tail -1)
+  last=$(for d in $(find "$dir" -maxdepth 1 -type d -name 'part-*' | sort -V); do
+           if [ -f "$d/checkpoint.ckpt" ]; then echo "$d"; fi; done | tail -1)
+  args=(--set "sample.file=\"$samples/mu$tag.txt.gz\"")
+  if [ -n "$last" ]; then
+    args=(--set 'sample.source="checkpoint"' --set "sample.file=\"$last/checkpoint.ckpt\"")
+    echo "mu$tag: resuming from $last/checkpoint.ckpt"
+  fi
+  run=$dir/part-$(( ${highest:--1} + 1 ))
+  echo "mu$tag: shearing into $run ($(date -u +%H:%M:%S) UTC)"
+  code=0
+  OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE nice -n "$nice_level" "$liquefy" dem "$case_file" "${args[@]}" --out "$run" > "$run.log" 2>&1 || code=$?
+  status=$(sed -n 's/.*"status": *"\([a-z]*\)".*/\1/p' "$run/run.json" | head -1)
+  if [ "$status" = "interrupted" ]; then echo "mu$tag: interrupted, resumable ($(date -u +%H:%M:%S) UTC)"; exit "$code"; fi
+  [ "$code" -eq 0 ] || { echo "mu$tag: failed (exit $code), see $run.log"; exit 1; }
+  cp "$run/run.json" "$samples/cyclic-mu$tag.run.json"
+  echo "mu$tag: finished ($(date -u +%H:%M:%S) UTC)"
+done
