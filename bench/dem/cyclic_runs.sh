@@ -11,13 +11,8 @@
 #   TAGS="015" bash bench/dem/cyclic_runs.sh ...   (a subset; the default is every shipped sample)
 #   NICE=15 ...                                     (lower priority on a busy machine)
 set -euo pipefail
-here=$(cd "$(dirname "$0")/../.." && pwd)
-build=${1:-$here/build/release}
-out=${2:-$here/runs/dem-cyclic}
-liquefy=$build/src/app/liquefy
-samples=${SAMPLES:-$here/examples/dem/samples}
-nice_level=${NICE:-0}
-[ -x "$liquefy" ] || { echo "no liquefy binary at $liquefy" >&2; exit 1; }
+source "$(dirname "$0")/parts.sh"
+parts_init runs/dem-cyclic "$@"
 names=(015:01 020:02 025:03 030:04)
 for entry in "${names[@]}"; do
   tag=${entry%%:*}; nn=${entry##*:}
@@ -26,22 +21,12 @@ for entry in "${names[@]}"; do
   [ -f "$samples/cyclic-mu$tag.run.json" ] && { echo "mu$tag: finished ($samples/cyclic-mu$tag.run.json)"; continue; }
   case_file=$here/examples/dem/$nn-thesis-mu$tag.toml
   dir=$out/cyclic-mu$tag
-  mkdir -p "$dir"
-  carried=$samples/in-progress/cyclic-mu$tag.ckpt.gz
-  if [ -z "$(find "$dir" -maxdepth 1 -type d -name 'part-*')" ] && [ -f "$carried" ]; then
-    mkdir -p "$dir/part-0"
-    gunzip -c "$carried" > "$dir/part-0/checkpoint.ckpt"
-  fi
-  highest=$(find "$dir" -maxdepth 1 -type d -name 'part-*' -printf '%f\n' | sed 's/^part-//' |
-            { grep -E '^[0-9]+$' || true; } | sort -n | tail -1)
-  last=$(for d in $(find "$dir" -maxdepth 1 -type d -name 'part-*' | sort -V); do
-           if [ -f "$d/checkpoint.ckpt" ]; then echo "$d"; fi; done | tail -1)
+  parts_next "$dir" "$samples/in-progress/cyclic-mu$tag.ckpt.gz"
   args=(--set "sample.file=\"$samples/mu$tag.txt.gz\"")
   if [ -n "$last" ]; then
     args=(--set 'sample.source="checkpoint"' --set "sample.file=\"$last/checkpoint.ckpt\"")
     echo "mu$tag: resuming from $last/checkpoint.ckpt"
   fi
-  run=$dir/part-$(( ${highest:--1} + 1 ))
   echo "mu$tag: shearing into $run ($(date -u +%H:%M:%S) UTC)"
   code=0
   OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE nice -n "$nice_level" "$liquefy" dem "$case_file" "${args[@]}" --out "$run" > "$run.log" 2>&1 || code=$?

@@ -14,13 +14,8 @@
 #   NICE=15 bash bench/dem/prepare_samples.sh ...            (lower priority on a busy machine)
 #   SAMPLES=DIR ...   (where shipped samples and in-progress/ live; default examples/dem/samples)
 set -euo pipefail
-here=$(cd "$(dirname "$0")/../.." && pwd)
-build=${1:-$here/build/release}
-out=${2:-$here/runs/dem-samples}
-liquefy=$build/src/app/liquefy
-samples=${SAMPLES:-$here/examples/dem/samples}
-nice_level=${NICE:-0}
-[ -x "$liquefy" ] || { echo "no liquefy binary at $liquefy" >&2; exit 1; }
+source "$(dirname "$0")/parts.sh"
+parts_init runs/dem-samples "$@"
 names=(015:10 020:11 025:12 030:13)
 mkdir -p "$samples"
 for entry in "${names[@]}"; do
@@ -30,32 +25,17 @@ for entry in "${names[@]}"; do
   if [ -f "$shipped" ] && [ -z "${FORCE:-}" ]; then echo "mu$tag: shipped ($shipped), skipped"; continue; fi
   case_file=$here/examples/dem/$nn-prepare-mu$tag.toml
   dir=$out/prepare-mu$tag
-  mkdir -p "$dir"
-  carried=$samples/in-progress/mu$tag.ckpt.gz
-  if [ -z "$(find "$dir" -maxdepth 1 -type d -name 'part-*')" ] && [ -f "$carried" ]; then
-    mkdir -p "$dir/part-0"
-    gunzip -c "$carried" > "$dir/part-0/checkpoint.ckpt"
-  fi
-  # Only the part-N folders count (their part-N.log files sit next to them), and the
-  # newest one holding a checkpoint is resumed (one stopped before its first checkpoint is
-  # skipped).
-  # The next part is numbered after the highest existing one (not the count of parts:
-  # a removed part-1 next to part-2 would otherwise make the next part part-2 again).
-  highest=$(find "$dir" -maxdepth 1 -type d -name 'part-*' -printf '%f\n' | sed 's/^part-//' |
-            { grep -E '^[0-9]+$' || true; } | sort -n | tail -1)
-  last=$(for d in $(find "$dir" -maxdepth 1 -type d -name 'part-*' | sort -V); do
-           if [ -f "$d/checkpoint.ckpt" ]; then echo "$d"; fi; done | tail -1)
+  parts_next "$dir" "$samples/in-progress/mu$tag.ckpt.gz"
   args=()
   if [ -n "$last" ]; then
     args=(--set 'sample.source="checkpoint"' --set "sample.file=\"$last/checkpoint.ckpt\"")
     echo "mu$tag: resuming from $last/checkpoint.ckpt"
   fi
-  run=$dir/part-$(( ${highest:--1} + 1 ))
   echo "mu$tag: preparing into $run ($(date -u +%H:%M:%S) UTC)"
   OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE nice -n "$nice_level" "$liquefy" dem "$case_file" "${args[@]}" --out "$run" > "$run.log" 2>&1 ||
     { echo "mu$tag: failed, see $run.log"; exit 1; }
   cp "$run/prepared_sample.txt.gz" "$shipped"
   cp "$run/run.json" "$samples/mu$tag.run.json"
-  rm -f "$carried"
+  rm -f "$samples/in-progress/mu$tag.ckpt.gz"
   echo "mu$tag: shipped $shipped ($(date -u +%H:%M:%S) UTC)"
 done

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "calibrate/evaluation.hpp"
 
@@ -15,6 +17,23 @@ Target metric_target(Metric metric, double level, double goal) {
   target.members = {Member{}};
   target.members[0].target = goal;
   target.rel_tolerance = 0.1;
+  return target;
+}
+
+/// A curve target of y against x through the data points (xs, ys), weights 1, tolerance 0.1.
+Target curve_target(const std::string& x, const std::string& y, std::vector<double> xs,
+                    std::vector<double> ys) {
+  Target target;
+  target.metric = Metric::curve;
+  target.members = {Member{}};
+  target.tolerance = 0.1;
+  CurveData curve;
+  curve.x = x;
+  curve.y = y;
+  curve.weights.assign(xs.size(), 1.0);
+  curve.xs = std::move(xs);
+  curve.ys = std::move(ys);
+  target.curve = curve;
   return target;
 }
 
@@ -72,17 +91,7 @@ TEST(CalibrateMetrics, SemifluidizedStrainAtALevelOfL) {
 
 TEST(CalibrateMetrics, ANonFiniteResultCountsAsMissingNotAsANaNForTheOptimiser) {
   // A curve target on a run whose y column holds a NaN where the data point falls.
-  Target target;
-  target.metric = Metric::curve;
-  target.members = {Member{}};
-  target.rel_tolerance = 0.1;
-  CurveData curve;
-  curve.x = "x";
-  curve.y = "y";
-  curve.xs = {0.5};
-  curve.ys = {1.0};
-  curve.weights = {1.0};
-  target.curve = curve;
+  const Target target = curve_target("x", "y", {0.5}, {1.0});
   RunResult run;
   run.columns["x"] = {0.0, 1.0};
   run.columns["y"] = {0.0, std::nan("")};
@@ -133,19 +142,9 @@ TEST(CalibrateMetrics, CurveInterpolatesOrMeasuresDistance) {
   run.columns["eps_a"] = {0.0, 0.01, 0.02};
   run.columns["q_kpa"] = {0.0, 100.0, 150.0};
   run.row_stage = {0, 0, 0};
-  Target target;
-  target.metric = Metric::curve;
-  target.members = {Member{}};
-  target.tolerance = 0.1;
-  CurveData curve;
-  curve.x = "eps_a";
-  curve.y = "q_kpa";
-  curve.xs = {0.005, 0.015};
-  curve.ys = {60.0, 125.0};
-  curve.weights = {1.0, 1.0};
-  curve.x_scale = 0.01;
-  curve.y_scale = 100.0;
-  target.curve = curve;
+  Target target = curve_target("eps_a", "q_kpa", {0.005, 0.015}, {60.0, 125.0});
+  target.curve->x_scale = 0.01;
+  target.curve->y_scale = 100.0;
   const MemberResult r = member_result(target, 0, run, 10);
   // Model at 0.5 %: 50 kPa (0.1 scaled off), at 1.5 %: 125 kPa (on it).
   ASSERT_EQ(r.residuals.size(), 2u);
