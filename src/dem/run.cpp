@@ -329,6 +329,12 @@ class Recorder {
                  h.semifluid_time, h.semifluid_strain,
                  duration > 0 ? h.semifluid_time / duration : 0.0});
   }
+  /// Rows so far onto disk: with a checkpoint, so a run killed outright (no Ctrl-C) and
+  /// resumed from that checkpoint leaves no gap in its series.
+  void flush() {
+    series_.flush();
+    halves_.flush();
+  }
   void finalize() {
     series_.finalize();
     halves_.finalize();
@@ -391,6 +397,7 @@ RunSummary run(const RunConfig& config, const std::filesystem::path& out_dir, bo
   auto checkpoint = [&](const std::filesystem::path& path) {
     extras.rng = prep.rng.state();
     extras.protocol = protocol.state();
+    recorder.flush();
     save_checkpoint(path, sim, extras);
   };
   if (!prep.restarted) {

@@ -2,7 +2,7 @@
 # test. The CLI and plot tests run the real liquefy executable, so it is built first.
 liquefy_test(NAME app
   SOURCES test_main.cpp support.cpp test_runner.cpp test_signal.cpp test_cli.cpp test_plot.cpp test_lab_cli.cpp
-  DEPS liquefy::app liquefy::io nlohmann_json::nlohmann_json)
+  DEPS liquefy::app liquefy::io liquefy::dem nlohmann_json::nlohmann_json)
 add_dependencies(test_app liquefy)
 target_compile_definitions(test_app PRIVATE LIQUEFY_EXECUTABLE="$<TARGET_FILE:liquefy>")
 

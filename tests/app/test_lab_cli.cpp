@@ -7,6 +7,8 @@
 
 #include <fstream>
 
+#include "dem/checkpoint.hpp"
+#include "dem/simulation.hpp"
 #include "support.hpp"
 
 namespace liquefy::app::testing {
@@ -271,6 +273,33 @@ TEST(DemCli, APreparationAtItsFloorSaysSoInRunJsonAndWarns) {
   ASSERT_EQ(run["warnings"].size(), 1u) << run.dump(2);
   EXPECT_NE(run["warnings"][0].get<std::string>().find("prepared at its floor"), std::string::npos)
       << run["warnings"][0];
+}
+
+TEST(DemCli, AKilledRunHasEveryRowUpToItsLastCheckpointOnDisk) {
+  // SIGKILL, no chance to finalise: the rows recorded before the checkpoint a resume starts
+  // from are in dem.csv.partial (flushed with each checkpoint), so the joined parts have no
+  // gap. One row every 2e-6 s and a checkpoint every 2e-4 s: 100 rows a checkpoint, far
+  // fewer than the writer's own flush interval.
+  TempDir dir;
+  const fs::path example = source_dir() / "examples" / "dem" / "00-ci-small.toml";
+  const fs::path out = dir / "out";
+  const ProcessResult r = run_process(
+      {"/usr/bin/timeout", "-s", "KILL", "4", liquefy_executable().string(), "dem",
+       example.string(), "--out", out.string(), "--quiet", "--set", "protocol.max_cycles=1000",
+       "--set", "output.record_interval_s=2e-6", "--set", "output.checkpoint_interval_s=2e-4"},
+      {"OMP_NUM_THREADS=1"});
+  if (r.exit_code == 0) GTEST_SKIP() << "finished within 4 s";
+  ASSERT_EQ(r.exit_code, 137) << r.err;
+  if (!fs::exists(out / "checkpoint.ckpt")) GTEST_SKIP() << "killed before the first checkpoint";
+  liquefy::dem::Simulation sim(liquefy::dem::ContactParams{}, liquefy::dem::EngineOptions{});
+  liquefy::dem::CheckpointExtras extras;
+  liquefy::dem::load_checkpoint(out / "checkpoint.ckpt", sim, extras);
+  const std::string text = read_text(out / "dem.csv.partial");
+  const std::size_t end = text.rfind('\n');
+  ASSERT_NE(end, std::string::npos) << "no row on disk; the checkpoint is at t = " << sim.time;
+  const std::size_t begin = text.rfind('\n', end - 1);
+  const double last_row_time = std::stod(text.substr(begin == std::string::npos ? 0 : begin + 1));
+  EXPECT_GE(last_row_time, sim.time - 2 * 2e-6) << "checkpoint at t = " << sim.time;
 }
 
 TEST(DemCli, CtrlCThroughTimeoutAlwaysFinalisesADemRun) {
