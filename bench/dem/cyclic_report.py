@@ -56,7 +56,7 @@ def main():
     ap.add_argument("--p-th-kpa", type=float, default=1.0)
     ap.add_argument("--q-amp-kpa", type=float, default=30.0)
     a = ap.parse_args()
-    rows = [r for r in joined(a.run_dir, "dem.csv") if r["phase"] in ("shear", "done")]
+    rows = [r for r in joined(a.run_dir, "dem.csv") if r["phase"] in ("2", "3", "shear", "done")]  # Phase::shear, done
     halves = joined(a.run_dir, "half_cycles.csv")
     if not rows:
         sys.exit(f"{a.run_dir}: no shearing rows in part-*/dem.csv")
