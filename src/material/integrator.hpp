@@ -90,19 +90,23 @@ TrialMeasures trial_measures(const typename M::Params& params, const typename M:
 }
 
 /// Elastic step, reversal rule and the plastic kernel over one sub-increment. `state` enters as
-/// a copy of `start`; on success it is the end state, on failure it is unspecified.
+/// a copy of `start`; on success it is the end state, on failure it is unspecified. With
+/// `end_yield`, *end_yield is M::yield of the end state where the sub-increment evaluated it
+/// (an elastic one, a converged cutting plane), else NaN.
 template <class M>
 bool integrate_substep(const typename M::Params& params, const typename M::State& start,
                        typename M::State& state, const Sym3& d_strain,
                        const IntegrationOptions& options, const LowStressCutoff& cutoff,
-                       UpdateInfo& info, bool& plastic) {
+                       UpdateInfo& info, bool& plastic, double* end_yield = nullptr) {
   StepFlags flags;
+  if (end_yield != nullptr) *end_yield = std::numeric_limits<double>::quiet_NaN();
   if (!M::elastic_step(params, state, d_strain, cutoff, flags.cut_off)) return false;
   double f = M::yield(params, state);
   double p = M::pressure(state);
   plastic = false;
   if (f <= options.yield_tolerance * p) {
     info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
+    if (end_yield != nullptr) *end_yield = f;
     return true;
   }
   plastic = true;
@@ -148,6 +152,7 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
     if (std::abs(f) <= options.yield_tolerance * p) {
       info.low_stress_cutoff = info.low_stress_cutoff || flags.cut_off;
       info.normal_fallback = info.normal_fallback || flags.normal_fallback;
+      if (end_yield != nullptr) *end_yield = f;
       return true;
     }
   }
@@ -156,12 +161,13 @@ bool integrate_substep(const typename M::Params& params, const typename M::State
 
 namespace detail {
 /// Spec step 1: k equal sub-increments (halving one that does not converge). `end` enters as a
-/// copy of `start` and is the end state on success (unspecified on failure).
+/// copy of `start` and is the end state on success (unspecified on failure); `end_yield` is
+/// M::yield of it where the last sub-increment evaluated that, else NaN.
 template <class M>
 bool integrate_pressure_rule(const typename M::Params& params, const typename M::State& start,
                              const Sym3& d_strain, const IntegrationOptions& options,
                              const LowStressCutoff& cutoff, double p_at, UpdateInfo& info,
-                             typename M::State& end, bool& last_plastic) {
+                             typename M::State& end, bool& last_plastic, double& end_yield) {
   using State = typename M::State;
   const double p_start = M::pressure(start);
   bool cap_hit = false;
@@ -207,7 +213,7 @@ bool integrate_pressure_rule(const typename M::Params& params, const typename M:
     next = from;
     bool plastic = false;
     if (integrate_substep<M>(params, from, next, fraction * d_strain, substep_options, cutoff, info,
-                             plastic)) {
+                             plastic, &end_yield)) {
       current_index = 1 - current_index;
       done += size;
       ++info.substeps;
@@ -304,63 +310,90 @@ bool integrate_error_controlled(const typename M::Params& params, const typename
 }
 }  // namespace detail
 
+namespace detail {
+/// The strain-driven update (M26)–(M32) into the caller's storage: `current` enters as a copy
+/// of `start` (a different object) and leaves as the end state, or as `start` again with
+/// Status::failed; the tangent is formed only with `tangent` given.
+template <class M>
+void integrate_into(const typename M::Params& params, const typename M::State& start,
+                    const Sym3& d_strain, const IntegrationOptions& options, double p_at,
+                    typename M::State& current, UpdateInfo& info, Mat6* tangent) {
+  info.substeps = 0;
+  const double p_start = M::pressure(start);
+  auto mark_failed = [&]() {
+    current = start;
+    info.status = Status::failed;
+  };
+  if (!tensor::all_finite(d_strain) || !(p_start > 0.0) || !std::isfinite(p_start)) {
+    mark_failed();
+    return;
+  }
+
+  const LowStressCutoff cutoff{options.low_stress_ratio * p_at};
+  bool last_plastic = false;
+  bool integrated = false;
+  // M::yield of the end state where the rule's last sub-increment evaluated it (the same state,
+  // so the same value), else NaN: evaluated below.
+  double f_end = std::numeric_limits<double>::quiet_NaN();
+  switch (options.substepping) {
+    case SubsteppingRule::error_controlled:
+      integrated = integrate_error_controlled<M>(params, start, d_strain, options, cutoff, p_at,
+                                                 info, current, last_plastic);
+      break;
+    case SubsteppingRule::pressure_rule:
+      integrated = integrate_pressure_rule<M>(params, start, d_strain, options, cutoff, p_at, info,
+                                              current, last_plastic, f_end);
+      break;
+  }
+  if (!integrated) {
+    mark_failed();
+    return;
+  }
+
+  const double p_end = M::pressure(current);
+  if (std::isnan(f_end)) f_end = M::yield(params, current);
+  if (!tensor::all_finite(current.stress) || !(p_end > 0.0) || !std::isfinite(f_end)) {
+    mark_failed();
+    return;
+  }
+  info.yield_ratio = std::max(f_end, 0.0) / p_end;
+  if (info.substep_cap_hit || info.low_stress_cutoff || info.normal_fallback) {
+    info.status = Status::unreliable;
+  }
+  if (tangent == nullptr) return;
+  if (options.tangent == TangentKind::elastic ||
+      (options.tangent == TangentKind::elastoplastic && !last_plastic)) {
+    *tangent = M::elastic_tangent(params, current);
+  } else if (options.tangent == TangentKind::elastoplastic) {
+    *tangent = M::elastoplastic_tangent(params, current);
+  }
+}
+}  // namespace detail
+
 /// The strain-driven update (M26)–(M32): never throws for numerical trouble, never returns a
 /// NaN; a failure returns the start state with Status::failed.
 template <class M>
 UpdateResult<typename M::State> integrate(const typename M::Params& params,
                                           const typename M::State& start, const Sym3& d_strain,
                                           const IntegrationOptions& options, double p_at) {
-  using State = typename M::State;
-  UpdateResult<State> result{start, {}, Mat6::Zero()};
-  UpdateInfo& info = result.info;
-  info.substeps = 0;
-  const double p_start = M::pressure(start);
   // Every return names `result`, so it is built in the caller's storage (no copy of it).
-  auto mark_failed = [&]() {
-    result.state = start;
-    info.status = Status::failed;
-  };
-  if (!tensor::all_finite(d_strain) || !(p_start > 0.0) || !std::isfinite(p_start)) {
-    mark_failed();
-    return result;
-  }
-
-  const LowStressCutoff cutoff{options.low_stress_ratio * p_at};
-  State& current = result.state;  // a copy of `start` until the rule writes the end state
-  bool last_plastic = false;
-  bool integrated = false;
-  switch (options.substepping) {
-    case SubsteppingRule::error_controlled:
-      integrated = detail::integrate_error_controlled<M>(params, start, d_strain, options, cutoff,
-                                                         p_at, info, current, last_plastic);
-      break;
-    case SubsteppingRule::pressure_rule:
-      integrated = detail::integrate_pressure_rule<M>(params, start, d_strain, options, cutoff,
-                                                      p_at, info, current, last_plastic);
-      break;
-  }
-  if (!integrated) {
-    mark_failed();
-    return result;
-  }
-
-  const double p_end = M::pressure(current);
-  const double f_end = M::yield(params, current);
-  if (!tensor::all_finite(current.stress) || !(p_end > 0.0) || !std::isfinite(f_end)) {
-    mark_failed();
-    return result;
-  }
-  info.yield_ratio = std::max(f_end, 0.0) / p_end;
-  if (info.substep_cap_hit || info.low_stress_cutoff || info.normal_fallback) {
-    info.status = Status::unreliable;
-  }
-  if (options.tangent == TangentKind::elastic ||
-      (options.tangent == TangentKind::elastoplastic && !last_plastic)) {
-    result.tangent = M::elastic_tangent(params, current);
-  } else if (options.tangent == TangentKind::elastoplastic) {
-    result.tangent = M::elastoplastic_tangent(params, current);
-  }
+  UpdateResult<typename M::State> result{start, {}, Mat6::Zero()};
+  detail::integrate_into<M>(params, start, d_strain, options, p_at, result.state, result.info,
+                            &result.tangent);
   return result;
+}
+
+/// integrate() in place, no tangent: `state` becomes the end state, or stays as it was when the
+/// update failed. Bitwise the state and info integrate() returns; one state copy (the start)
+/// instead of the result's state and tangent and the caller's copy back.
+template <class M>
+UpdateInfo integrate_in_place(const typename M::Params& params, typename M::State& state,
+                              const Sym3& d_strain, const IntegrationOptions& options,
+                              double p_at) {
+  const typename M::State start = state;
+  UpdateInfo info;
+  detail::integrate_into<M>(params, start, d_strain, options, p_at, state, info, nullptr);
+  return info;
 }
 
 }  // namespace liquefy::material

@@ -55,9 +55,16 @@ UpdateInfo update_state(const MaterialModel& model, MaterialState& state,
         if (typed == nullptr) {
           throw Error(ErrorKind::internal, "material state does not belong to the zone's model");
         }
-        auto result = material::update(params, *typed, strain_increment, *used);
-        if (result.info.status != Status::failed) *typed = result.state;
-        return result.info;
+        // A model with an in-place update (no result copied, no tangent formed) uses it.
+        if constexpr (requires(StateFor<Params> & s) {
+                        material::update_in_place(params, s, strain_increment, *used);
+                      }) {
+          return material::update_in_place(params, *typed, strain_increment, *used);
+        } else {
+          auto result = material::update(params, *typed, strain_increment, *used);
+          if (result.info.status != Status::failed) *typed = result.state;
+          return result.info;
+        }
       },
       model);
 }
@@ -126,6 +133,29 @@ MaterialUpdate drift_correct(const MaterialModel& model, const MaterialState& st
         using Params = std::decay_t<decltype(params)>;
         return to_material_update(
             material::drift_correct(params, state_of<Params>(state), options));
+      },
+      model);
+}
+
+DriftOutcome drift_correct_if_outside(const MaterialModel& model, MaterialState& state,
+                                      const IntegrationOptions& options) {
+  return std::visit(
+      [&](const auto& params) -> DriftOutcome {
+        using Params = std::decay_t<decltype(params)>;
+        auto* typed = std::get_if<StateFor<Params>>(&state);
+        if (typed == nullptr) {
+          throw Error(ErrorKind::internal, "material state does not belong to the zone's model");
+        }
+        if constexpr (requires { material::drift_correct_if_outside(params, *typed, options); }) {
+          return material::drift_correct_if_outside(params, *typed, options);
+        } else {
+          const auto ratio = material::yield_function_ratio(params, *typed);
+          if (!ratio || *ratio <= options.yield_tolerance) return DriftOutcome::inside;
+          auto corrected = material::drift_correct(params, *typed, options);
+          if (corrected.info.status == Status::failed) return DriftOutcome::failed;
+          *typed = std::move(corrected.state);
+          return DriftOutcome::corrected;
+        }
       },
       model);
 }

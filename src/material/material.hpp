@@ -67,4 +67,11 @@ std::string describe(const MaterialState& state);
 MaterialUpdate drift_correct(const MaterialModel& model, const MaterialState& state,
                              const IntegrationOptions& options);
 
+/// A solver's averaged state back to its surface, in place: `inside` (unchanged) where
+/// yield_function_ratio is nullopt or ≤ options.yield_tolerance, else drift_correct's result in
+/// `state` (`corrected`) or `state` unchanged (`failed`). Bitwise the same as those two calls;
+/// SANISAND evaluates f once and copies no result.
+DriftOutcome drift_correct_if_outside(const MaterialModel& model, MaterialState& state,
+                                      const IntegrationOptions& options);
+
 }  // namespace liquefy::material

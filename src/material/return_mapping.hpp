@@ -331,6 +331,59 @@ bool midpoint_return(const typename M::Params& params, const typename M::State& 
   return true;
 }
 
+namespace detail {
+/// correct_drift on `current` in place, from its f = M::yield and p = M::pressure: `current`
+/// becomes the corrected state, or stays as it was with Status::failed.
+template <class M>
+UpdateInfo correct_drift_in_place(const typename M::Params& params, typename M::State& current,
+                                  double f, double p, const IntegrationOptions& options) {
+  using State = typename M::State;
+  UpdateInfo info;
+  const double cone = M::cone(params);
+  if (!(p > 0.0) || !std::isfinite(f)) {
+    info.status = Status::failed;
+    return info;
+  }
+  const State start = current;
+  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
+    if (f <= options.yield_tolerance * p) {
+      info.yield_ratio = std::max(f, 0.0) / p;
+      info.plastic = iteration > 0;
+      return info;
+    }
+    ++info.iterations;
+    // f > 0 here: |s − p α| = f + k p > 0.
+    const Sym3 n =
+        (current.stress - p * (current.alpha + Sym3::Identity())) * (1.0 / (f + cone * p));
+    const typename M::Flow flow = M::flow(params, current, current.alpha_in, n, p, std::sqrt(p));
+    State candidate = current;
+    const double denominator = flow.denominator();
+    bool improved = false;
+    double f_candidate = 0.0;
+    if (denominator > 0.0 && std::isfinite(denominator)) {
+      const double d_lambda = f / denominator;
+      return_stress(candidate.stress, flow, deviatoric_flow(flow, n, flow.n2), d_lambda);
+      harden_back_stress(candidate.alpha, flow, n, d_lambda);
+      f_candidate = M::yield(params, candidate);
+      improved = M::pressure(candidate) > 0.0 && std::abs(f_candidate) < std::abs(f);
+    }
+    if (!improved) {
+      candidate = current;
+      const Sym3 df_dsigma = yield_gradient(n, flow.alpha_n + cone);
+      candidate.stress -= f / tensor::contract(df_dsigma, df_dsigma) * df_dsigma;
+    }
+    current = candidate;
+    // The consistent correction's f is that of `current` already (the same state).
+    f = improved ? f_candidate : M::yield(params, current);
+    p = M::pressure(current);
+    if (!(p > 0.0) || !std::isfinite(f)) break;
+  }
+  current = start;
+  info.status = Status::failed;
+  return info;
+}
+}  // namespace detail
+
 /// Sloan et al. (2001) drift correction (M33) back to f ≈ 0 of a state that is no result of a
 /// return (the continuum's averaged sub-zone states): consistent corrections σ −= L C^e:R, α += L
 /// (2/3) h (α_θ^b − α), L = f / (∂f/∂σ:C^e:R + K_p), with the flow at the current point; where that
@@ -340,49 +393,9 @@ template <class M>
 UpdateResult<typename M::State> correct_drift(const typename M::Params& params,
                                               const typename M::State& state,
                                               const IntegrationOptions& options) {
-  using State = typename M::State;
-  UpdateResult<State> result{state, {}, Mat6::Zero()};
-  const double cone = M::cone(params);
-  State current = state;
-  double f = M::yield(params, current);
-  double p = M::pressure(current);
-  if (!(p > 0.0) || !std::isfinite(f)) {
-    result.info.status = Status::failed;
-    return result;
-  }
-  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
-    if (f <= options.yield_tolerance * p) {
-      result.state = current;
-      result.info.yield_ratio = std::max(f, 0.0) / p;
-      result.info.plastic = iteration > 0;
-      return result;
-    }
-    ++result.info.iterations;
-    // f > 0 here: |s − p α| = f + k p > 0.
-    const Sym3 n =
-        (current.stress - p * (current.alpha + Sym3::Identity())) * (1.0 / (f + cone * p));
-    const typename M::Flow flow = M::flow(params, current, current.alpha_in, n, p, std::sqrt(p));
-    State candidate = current;
-    const double denominator = flow.denominator();
-    bool improved = false;
-    if (denominator > 0.0 && std::isfinite(denominator)) {
-      const double d_lambda = f / denominator;
-      return_stress(candidate.stress, flow, deviatoric_flow(flow, n, flow.n2), d_lambda);
-      harden_back_stress(candidate.alpha, flow, n, d_lambda);
-      const double f_candidate = M::yield(params, candidate);
-      improved = M::pressure(candidate) > 0.0 && std::abs(f_candidate) < std::abs(f);
-    }
-    if (!improved) {
-      candidate = current;
-      const Sym3 df_dsigma = yield_gradient(n, flow.alpha_n + cone);
-      candidate.stress -= f / tensor::contract(df_dsigma, df_dsigma) * df_dsigma;
-    }
-    current = candidate;
-    f = M::yield(params, current);
-    p = M::pressure(current);
-    if (!(p > 0.0) || !std::isfinite(f)) break;
-  }
-  result.info.status = Status::failed;
+  UpdateResult<typename M::State> result{state, {}, Mat6::Zero()};
+  result.info = detail::correct_drift_in_place<M>(params, result.state, M::yield(params, state),
+                                                  M::pressure(state), options);
   return result;
 }
 

@@ -41,6 +41,15 @@ double SanisandConstants::cyclic_pressure_factor(double p_in) const {
   return cached_p_cyc_;
 }
 
+double SanisandConstants::liquefaction_power(double one_minus_l) const {
+  const auto bits = std::bit_cast<std::uint64_t>(one_minus_l);
+  if (bits != cached_one_minus_l_bits_) {
+    cached_liquefaction_power_ = std::pow(one_minus_l, 1.0 - params->n_l);
+    cached_one_minus_l_bits_ = bits;
+  }
+  return cached_liquefaction_power_;
+}
+
 // --- elasticity ------------------------------------------------------------------------------
 
 double void_ratio_stiffness(double void_ratio) {
@@ -149,7 +158,11 @@ double cyclic_pressure_factor(const SanisandParams& params, double p_in) {
   return std::pow(p_in / params.p_inr, params.a);
 }
 
-double grow_liquefaction_factor(double l, double rate, double n_l, double d_lambda) {
+namespace {
+/// grow_liquefaction_factor with (1 − l)^(1 − n_l) from `power`.
+template <class Power>
+double grow_liquefaction_factor_with(double l, double rate, double n_l, double d_lambda,
+                                     const Power& power) {
   const double kd = rate * d_lambda;
   if (kd <= 0.0) return l;
   const double one_minus = 1.0 - l;
@@ -157,9 +170,15 @@ double grow_liquefaction_factor(double l, double rate, double n_l, double d_lamb
   if (n_l == 1.0) return 1.0 - one_minus * std::exp(-kd);
   if (n_l == 0.0) return std::min(1.0, l + kd);
   // (1 − l)^(1 − n) changes linearly in λ: (1 − l1)^(1−n) = (1 − l0)^(1−n) + (n − 1) k Δλ.
-  const double base = std::pow(one_minus, 1.0 - n_l) + (n_l - 1.0) * kd;
+  const double base = power(one_minus) + (n_l - 1.0) * kd;
   if (base <= 0.0) return 1.0;  // n_l < 1: the exact solution reaches 1 within the step
   return std::clamp(1.0 - std::pow(base, 1.0 / (1.0 - n_l)), 0.0, 1.0);
+}
+}  // namespace
+
+double grow_liquefaction_factor(double l, double rate, double n_l, double d_lambda) {
+  return grow_liquefaction_factor_with(
+      l, rate, n_l, d_lambda, [n_l](double one_minus) { return std::pow(one_minus, 1.0 - n_l); });
 }
 
 double liquefaction_factor_after_loading(const SanisandConstants& constants, double l, double p,
@@ -169,7 +188,9 @@ double liquefaction_factor_after_loading(const SanisandConstants& constants, dou
   // k = p_cyc c_l <1 − p_r> (p < p_th here)
   const double rate =
       constants.cyclic_pressure_factor(p_in) * params.c_l * (1.0 - p * constants.inv_p_th);
-  return grow_liquefaction_factor(l, rate, params.n_l, d_lambda);
+  return grow_liquefaction_factor_with(
+      l, rate, params.n_l, d_lambda,
+      [&constants](double one_minus) { return constants.liquefaction_power(one_minus); });
 }
 
 double liquefaction_factor_after_volume_change(const SanisandParams& params, double l,
@@ -378,6 +399,13 @@ UpdateResult<SanisandState> update(const SanisandParams& params, const SanisandS
   return integrate<SanisandTraits>(constants, start, strain_increment, options, params.p_at);
 }
 
+UpdateInfo update_in_place(const SanisandParams& params, SanisandState& state,
+                           const Sym3& strain_increment, const IntegrationOptions& options) {
+  const SanisandConstants constants(params);
+  return integrate_in_place<SanisandTraits>(constants, state, strain_increment, options,
+                                            params.p_at);
+}
+
 SanisandState sanisand_initial_state(const SanisandParams& params, const Sym3& stress,
                                      double void_ratio) {
   const double p = tensor::mean(stress);
@@ -419,6 +447,18 @@ UpdateResult<SanisandState> drift_correct(const SanisandParams& params, const Sa
                                           const IntegrationOptions& options) {
   const SanisandConstants constants(params);
   return correct_drift<SanisandTraits>(constants, state, options);
+}
+
+DriftOutcome drift_correct_if_outside(const SanisandParams& params, SanisandState& state,
+                                      const IntegrationOptions& options) {
+  const SanisandConstants constants(params);
+  // yield_function_ratio's f / p, then correct_drift from the same f and p.
+  const double f = SanisandTraits::yield(constants, state);
+  const double p = SanisandTraits::pressure(state);
+  if (f / p <= options.yield_tolerance) return DriftOutcome::inside;
+  const UpdateInfo info =
+      detail::correct_drift_in_place<SanisandTraits>(constants, state, f, p, options);
+  return info.status == Status::failed ? DriftOutcome::failed : DriftOutcome::corrected;
 }
 
 }  // namespace liquefy::material

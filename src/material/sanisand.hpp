@@ -103,10 +103,15 @@ struct SanisandConstants {
   /// at a load reversal, while every liquefying sub-increment needs p_cyc. The cache lives as
   /// long as the constants (one update call).
   double cyclic_pressure_factor(double p_in) const;
+  /// (1 − l)^(1 − n_l) of the growth of l for the 1 − l it was computed at (bit pattern): the
+  /// relaxed predictor and the midpoint return of a sub-increment both grow l from the trial's.
+  double liquefaction_power(double one_minus_l) const;
 
  private:
   mutable std::uint64_t cached_p_in_bits_ = ~std::uint64_t{0};  // a NaN no state carries
   mutable double cached_p_cyc_ = 1.0;
+  mutable std::uint64_t cached_one_minus_l_bits_ = ~std::uint64_t{0};
+  mutable double cached_liquefaction_power_ = 1.0;
 };
 
 // --- the law: each equation of the model once ------------------------------------------------
@@ -301,6 +306,10 @@ struct SanisandTraits {
 /// Strain-driven update (docs/material.md, (M26)–(M32)). Never throws, never returns NaN.
 UpdateResult<SanisandState> update(const SanisandParams& params, const SanisandState& start,
                                    const Sym3& strain_increment, const IntegrationOptions& options);
+/// update() in place without a tangent (the solvers' hot path, material::update_state): `state`
+/// becomes the end state, or stays as it was when the update failed; the same state and info.
+UpdateInfo update_in_place(const SanisandParams& params, SanisandState& state,
+                           const Sym3& strain_increment, const IntegrationOptions& options);
 
 /// The stage switch: a state at `stress` and `void_ratio` with α = r (so f = −sqrt(2/3) m p),
 /// z = 0, α_in = α, p_in = p, l = 0. Throws an input error when p ≤ 0 or e ≤ 0.
@@ -314,5 +323,9 @@ double void_ratio_from_relative_density(const SanisandParams& params, double rel
 /// decrease. Status failed (start state returned) when it cannot reach |f| ≤ ε_f p.
 UpdateResult<SanisandState> drift_correct(const SanisandParams& params, const SanisandState& state,
                                           const IntegrationOptions& options);
+/// yield_function_ratio, and drift_correct in place where it exceeds options.yield_tolerance
+/// (material::drift_correct_if_outside): f evaluated once, no result copied.
+DriftOutcome drift_correct_if_outside(const SanisandParams& params, SanisandState& state,
+                                      const IntegrationOptions& options);
 
 }  // namespace liquefy::material

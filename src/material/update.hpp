@@ -102,6 +102,13 @@ struct UpdateInfo {
   bool plastic = false;
 };
 
+/// What a drift correction of an averaged state did (material::drift_correct_if_outside).
+enum class DriftOutcome : std::uint8_t {
+  inside,     ///< within ε_f of the surface or inside it (or no surface): the state unchanged
+  corrected,  ///< outside, corrected back to the surface
+  failed,     ///< outside, and the correction did not converge: the state unchanged
+};
+
 template <class State>
 struct UpdateResult {
   State state;

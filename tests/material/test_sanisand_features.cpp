@@ -315,6 +315,52 @@ TEST(SanisandDrift, CorrectsAveragedStateBackToYieldSurface) {
   EXPECT_GT(corrected_cases, 100) << "the cases must exercise the correction";
 }
 
+// The solvers' in-place paths (material::update_state, material::drift_correct_if_outside) are
+// the copying ones bit for bit: same end state, same status and counters, the state left as it
+// was where the update or the correction fails. Sf on, so l, the cut-off and the liquefied
+// kernels take part; increments up to 1e-3 so that sub-stepping and plasticity do.
+TEST(SanisandInPlace, UpdateAndDriftCorrectionEqualTheCopyingCallsBitwise) {
+  SanisandParams params = sanisand_from_table("ottawa-f65");
+  params.sf = true;
+  const MaterialModel model = params;
+  std::mt19937_64 rng(33);
+  int plastic = 0, corrected = 0;
+  for (int i = 0; i < 400; ++i) {
+    const SanisandState start = random_state(params, rng);
+    const Sym3 increment = random_increment(rng, i % 2 == 0 ? 1e-5 : 1e-3);
+    const auto copied = update(params, start, increment, {});
+    MaterialState in_place = start;
+    const UpdateInfo info = update_state(model, in_place, increment, {});
+    ASSERT_EQ(info.status, copied.info.status) << "case " << i;
+    EXPECT_EQ(info.substeps, copied.info.substeps) << "case " << i;
+    EXPECT_EQ(info.iterations, copied.info.iterations) << "case " << i;
+    EXPECT_EQ(info.yield_ratio, copied.info.yield_ratio) << "case " << i;
+    EXPECT_EQ(info.plastic, copied.info.plastic) << "case " << i;
+    EXPECT_EQ(std::get<SanisandState>(in_place),
+              copied.info.status == Status::failed ? start : copied.state)
+        << "case " << i;
+    plastic += copied.info.plastic ? 1 : 0;
+
+    SanisandState pushed = start;
+    pushed.stress += tensor::mean(start.stress) * random_deviator(rng, 0.05);
+    const auto ratio = yield_function_ratio(params, pushed);
+    MaterialState fused = pushed;
+    const DriftOutcome outcome = drift_correct_if_outside(model, fused, {});
+    if (!(ratio && *ratio > IntegrationOptions{}.yield_tolerance)) {
+      EXPECT_EQ(outcome, DriftOutcome::inside) << "case " << i;
+      EXPECT_EQ(std::get<SanisandState>(fused), pushed) << "case " << i;
+      continue;
+    }
+    const auto reference = drift_correct(params, pushed, {});
+    const bool failed = reference.info.status == Status::failed;
+    EXPECT_EQ(outcome, failed ? DriftOutcome::failed : DriftOutcome::corrected) << "case " << i;
+    EXPECT_EQ(std::get<SanisandState>(fused), failed ? pushed : reference.state) << "case " << i;
+    corrected += failed ? 0 : 1;
+  }
+  EXPECT_GT(plastic, 50) << "the cases must exercise the plastic kernels";
+  EXPECT_GT(corrected, 50) << "the cases must exercise the drift correction";
+}
+
 TEST(SanisandInput, PhysicalBoundsAreErrorsNamingTheParameter) {
   auto message_for = [](const std::map<std::string, double>& overrides) -> std::string {
     try {
