@@ -557,19 +557,15 @@ void Model::average_overlay_pressure(int z) {
     for (const auto& [t, p] : {std::pair{t1, p1}, std::pair{t2, p2}}) {
       material::MaterialState averaged = zone.state[t];
       shift_mean_stress(averaged, mean - p);
-      const auto ratio = material::yield_function_ratio(zone.model, averaged);
-      if (!ratio || *ratio <= integration_.yield_tolerance) {
-        zone.state[t] = std::move(averaged);
-        continue;
-      }
-      ++zone.drift_corrections;
-      auto corrected = material::drift_correct(zone.model, averaged, integration_);
-      if (corrected.info.status == material::Status::failed) {
+      const material::DriftOutcome outcome =
+          material::drift_correct_if_outside(zone.model, averaged, integration_);
+      if (outcome != material::DriftOutcome::inside) ++zone.drift_corrections;
+      if (outcome == material::DriftOutcome::failed) {
         // The triangle's own integrated state is on or inside the surface: keep it rather
         // than a state outside, and count it (Model::drift_fallbacks).
         ++zone.drift_fallbacks;
       } else {
-        zone.state[t] = std::move(corrected.state);
+        zone.state[t] = std::move(averaged);
       }
     }
   }
@@ -651,17 +647,14 @@ void Model::average_zone_state(int z) {
   // weighted mean of equal numbers need not round back to them.
   if (all_same_bits(zone.state)) return;
   material::MaterialState mean = zone_mean(zone.state, geometry_[z]);
-  const auto ratio = material::yield_function_ratio(zone.model, mean);
-  if (ratio && *ratio > integration_.yield_tolerance) {
-    ++zone.drift_corrections;
-    auto corrected = material::drift_correct(zone.model, mean, integration_);
-    if (corrected.info.status == material::Status::failed) {
-      // Each triangle's own integrated state is on or inside the surface: keep them rather
-      // than a state outside, and count it (Model::drift_fallbacks).
-      ++zone.drift_fallbacks;
-      return;
-    }
-    mean = std::move(corrected.state);
+  const material::DriftOutcome outcome =
+      material::drift_correct_if_outside(zone.model, mean, integration_);
+  if (outcome != material::DriftOutcome::inside) ++zone.drift_corrections;
+  if (outcome == material::DriftOutcome::failed) {
+    // Each triangle's own integrated state is on or inside the surface: keep them rather
+    // than a state outside, and count it (Model::drift_fallbacks).
+    ++zone.drift_fallbacks;
+    return;
   }
   for (auto& state : zone.state) state = mean;
 }
@@ -674,20 +667,16 @@ void Model::average_zone_variables(int z) {
     // The zone's variables under the triangle's own stress.
     material::MaterialState shared = mean;
     std::visit([&](auto& s) { s.stress = material::stress(state); }, shared);
-    const auto ratio = material::yield_function_ratio(zone.model, shared);
-    if (!ratio || *ratio <= integration_.yield_tolerance) {
-      state = std::move(shared);
-      continue;
-    }
-    ++zone.drift_corrections;
-    auto corrected = material::drift_correct(zone.model, shared, integration_);
-    if (corrected.info.status == material::Status::failed) {
+    const material::DriftOutcome outcome =
+        material::drift_correct_if_outside(zone.model, shared, integration_);
+    if (outcome != material::DriftOutcome::inside) ++zone.drift_corrections;
+    if (outcome == material::DriftOutcome::failed) {
       // The triangle's own integrated state is on or inside its surface: keep it rather than
       // a state outside, and count it (Model::drift_fallbacks).
       ++zone.drift_fallbacks;
       continue;
     }
-    state = std::move(corrected.state);
+    state = std::move(shared);
   }
 }
 
