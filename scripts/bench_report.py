@@ -150,6 +150,46 @@ def load_note(machine):
             "threads wait for each other); medians and CPU times are less affected.", ""]
 
 
+def leap_rows(out):
+    """Rows of bench/continuum/run.sh's leap_timing.csv (full-size LEAP-UCD-2017 runs)."""
+    path = out / "leap_timing.csv"
+    if not path.exists():
+        return []
+    import csv
+    return list(csv.DictReader(path.open()))
+
+
+def leap_section(rows):
+    """The full LEAP runs as timed, and each model's wall from the study's log."""
+    if not rows:
+        return []
+    lines = [
+        "## Full LEAP-UCD-2017 run (`bench/continuum/run.sh`)",
+        "",
+        "`examples/continuum/07-leap-ucd-2017.toml` at full size (static stages, 16 s of shaking,",
+        "10 s of dissipation). `study`: both models from one command, side by side; its notes give",
+        "each model's own wall. CPU: user + system of the whole command.",
+        "",
+        "| run | binary | threads | wall s | CPU s | exit | notes |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(f"| {r['run']} | {r['binary']} | {r['threads']} | {r['wall_s']} | "
+                     f"{r.get('cpu_s', '')} | {r['exit_code']} | {r.get('notes', '')} |")
+    return lines + [""]
+
+
+def leap_target(rows):
+    """Target row: the slowest model's wall in the current build's study, ≤ 60 s."""
+    for r in rows:
+        if r["run"] == "study" and r["binary"].startswith("current"):
+            walls = [float(kv.split("=")[1]) for kv in r.get("notes", "").split() if "=" in kv]
+            if walls:
+                worst = max(walls)
+                return [f"| full LEAP run, wall per model in the study (slowest model) | {worst:.1f} s | ≤ 60 s | {'yes' if worst <= 60 else 'no'} |"]
+    return ["| full LEAP run, wall per model | not measured in this run | ≤ 60 s | – |"]
+
+
 def main():
     out = pathlib.Path(sys.argv[1])
     page = pathlib.Path(sys.argv[2])
@@ -183,6 +223,7 @@ def main():
         "## Targets",
         "",
         *targets_table(runs, dem_text, flagship),
+        *leap_target(leap_rows(out)),
         "",
     ]
     if "bench_material" in runs:
@@ -209,6 +250,7 @@ def main():
             *continuum_table(runs["bench_continuum"]),
             "",
         ]
+    text += leap_section(leap_rows(out))
     if "bench_dem" in runs or dem_text:
         text += ["## DEM (`bench_dem`, `bench/dem/compare.sh`)", ""]
         if "bench_dem" in runs:
