@@ -19,7 +19,8 @@
 #   LIQUEFY_BASELINE_CASE=build/baseline-5cc1912/07-leap-ucd-2017.toml \
 #   LIQUEFY_LEAP_RUNS=study bench/continuum/run.sh build/release runs/bench-leap
 #
-# scripts/bench calls it as `run.sh BUILD OUT`. Timings on a shared machine are noisy: compare
+# A one-model run (reference, sf, sf_10s) exits 3: the case's checks of the other model are
+# unreached; its timing stands. scripts/bench calls it as `run.sh BUILD OUT`. Timings on a shared machine are noisy: compare
 # only the ratios of one session, and read the load averages printed before and after.
 set -uo pipefail
 build=${1:-build/release}
@@ -44,7 +45,8 @@ timed() {  # name binary threads folder args...: appends one row, prints it
   end=$(date +%s.%N)
   local wall cpu notes
   wall=$(/usr/bin/python3 -c "print($end - $start)")
-  cpu=$(awk '{print $1 + $2}' "$out/$folder.time")
+  # (time writes "Command exited with non-zero status N" first when the run fails a check.)
+  cpu=$(tail -n 1 "$out/$folder.time" | awk '{print $1 + $2}')
   # A study's log ends each variant with "[name] done in N s wall".
   notes=$(sed -n 's/^\[\([a-z_0-9]*\)\] done in \([0-9.]*\) s wall$/study_\1_s=\2/p' \
     "$out/$folder.log" | tr '\n' ' ' | sed 's/ $//')
@@ -52,7 +54,7 @@ timed() {  # name binary threads folder args...: appends one row, prints it
     "$notes" | tee -a "$table"
 }
 
-echo "LEAP timing: $(uptime | sed 's/.*load/load/') ($(nproc) cores)"
+echo "LEAP timing: $(uptime | sed 's/.*load/load/') ($(nproc --all) cores)"
 baseline=${LIQUEFY_BASELINE:-}
 baseline_case=${LIQUEFY_BASELINE_CASE:-}
 baseline_study=0
