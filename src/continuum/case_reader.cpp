@@ -506,11 +506,11 @@ CaseConfig read_case(TableReader& root) {
     t->finish();
   }
   if (auto t = root.optional_table("restart")) {
-    if (t->has("study")) {
-      config.restart_study = t->path("study");
-      if (t->has("checkpoint"))
-        throw input_error("give either checkpoint or study, not both", t->context("study"));
-    } else {
+    // Both keys are legal here: a study resumed with `study` gives each variant its own
+    // `checkpoint` on top of the case. A case (or a study's base) with both is rejected by
+    // run_continuum_case, which knows which it is.
+    if (t->has("study")) config.restart_study = t->path("study");
+    if (t->has("checkpoint") || !config.restart_study) {
       RestartConfig restart;
       restart.context = t->context("checkpoint");
       restart.path = t->path("checkpoint");

@@ -286,7 +286,9 @@ SlopeRunResult run_continuum_case(const io::CaseFile& file, io::TableReader& roo
   if (base.restart) {
     ErrorContext context = base.restart->context;
     context.allowed = "restart.study = \"<study folder>\" for a case with [[variant]]s";
-    throw input_error("a study restarts each variant from its own folder", context);
+    throw input_error(base.restart_study ? "give either checkpoint or study, not both"
+                                         : "a study restarts each variant from its own folder",
+                      context);
   }
 
   std::vector<Member> members(variants.size());

@@ -178,6 +178,32 @@ TEST(Study, AVariantIsTheCaseRunAloneWithItsOverrides) {
   EXPECT_EQ(slurp(single / "summary.csv").substr(0, 15), "quantity,model\n");
 }
 
+// restart.study resumes each variant from <study>/<variant>/checkpoint.ckpt: from the last
+// periodic checkpoint of a finished study, every variant's outputs are the same bytes.
+TEST(Study, RestartStudyContinuesEachVariantFromItsCheckpoint) {
+  const auto first = fresh_dir("restart_first");
+  const auto original = run(kStudy, first, {"checkpoint.interval_s=0.3"});
+  for (const char* v : {"soft", "stiff"})
+    ASSERT_TRUE(fs::exists(first / v / "checkpoint.ckpt")) << v;
+  const auto resumed_dir = fresh_dir("restart_resumed");
+  const auto resumed =
+      run(kStudy, resumed_dir,
+          {"checkpoint.interval_s=0.3", "restart.study=\"" + first.string() + "\""});
+  for (const char* v : {"soft", "stiff"})
+    for (const char* file : {"history.csv", "spectra.csv", "statistics.json"})
+      EXPECT_EQ(slurp(resumed_dir / v / file), slurp(first / v / file)) << v << "/" << file;
+  EXPECT_EQ(slurp(resumed_dir / "summary.csv"), slurp(first / "summary.csv"));
+  // Both keys on a study's base are an input error naming restart.checkpoint.
+  try {
+    run(kStudy, fresh_dir("restart_both"),
+        {"restart.study=\"" + first.string() + "\"", "restart.checkpoint=\"x.ckpt\""});
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::input) << e.what();
+    EXPECT_EQ(e.context().key, "restart.checkpoint") << e.what();
+  }
+}
+
 TEST(Study, BadVariantsAreInputErrorsNamingTheKey) {
   const auto dir = fresh_dir("bad");
   const auto key_of = [&](const std::vector<std::string>& overrides) {
