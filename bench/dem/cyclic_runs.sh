@@ -30,7 +30,7 @@ for entry in "${names[@]}"; do
   echo "mu$tag: shearing into $run ($(date -u +%H:%M:%S) UTC)"
   code=0
   OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE nice -n "$nice_level" "$liquefy" dem "$case_file" "${args[@]}" --out "$run" > "$run.log" 2>&1 || code=$?
-  status=$(sed -n 's/.*"status": *"\([a-z]*\)".*/\1/p' "$run/run.json" | head -1)
+  status=$(parts_status "$run")
   if [ "$status" = "interrupted" ]; then echo "mu$tag: interrupted, resumable ($(date -u +%H:%M:%S) UTC)"; exit "$code"; fi
   [ "$code" -eq 0 ] || { echo "mu$tag: failed (exit $code), see $run.log"; exit 1; }
   cp "$run/run.json" "$samples/cyclic-mu$tag.run.json"

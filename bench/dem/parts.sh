@@ -31,3 +31,8 @@ parts_next() {
            if [ -f "$d/checkpoint.ckpt" ]; then echo "$d"; fi; done | tail -1)
   run=$dir/part-$(( ${highest:--1} + 1 ))
 }
+
+# parts_status RUN: the status run.json gives a finished piece (ok, interrupted, failed, ...).
+parts_status() {
+  sed -n 's/.*"status": *"\([a-z]*\)".*/\1/p' "$1/run.json" 2>/dev/null | head -1
+}
