@@ -73,8 +73,16 @@ def main():
         d = [abs(r["anisotropy_q_over_3p"] - r["q_over_3p"]) for r in sample]
         return {"rows": len(sample), "mean_abs_difference": sum(d) / len(d)}
 
+    # The protocol's own count (completed half-cycles / 2 when r_u first reached 0.99), from
+    # the last piece's run.json; the rows' `cycles` column is continuous.
+    counted = None
+    parts = sorted((p for p in a.run_dir.glob("part-*") if (p / "run.json").exists()),
+                   key=lambda p: int(p.name.split("-")[1]))
+    if parts:
+        summary = json.loads((parts[-1] / "run.json").read_text()).get("summary", {})
+        counted = summary.get("cycles_to_liquefaction")
     report = {
-        "run": str(a.run_dir),
+        "run": str(a.run_dir.name),
         "rows": len(rows),
         "time_s": rows[-1]["time_s"],
         "cycles": rows[-1]["cycles"],
@@ -82,7 +90,8 @@ def main():
         "p_final_kpa": rows[-1]["p_kpa"],
         "r_u_max": max(r["r_u"] for r in rows),
         "liquefied": liquefied is not None,
-        "cycles_to_liquefaction": liquefied["cycles"] if liquefied else None,
+        "cycles_to_liquefaction": counted if liquefied else None,
+        "continuous_cycles_at_liquefaction": liquefied["cycles"] if liquefied else None,
         "z4_before_loading": rows[0]["z_4"],
         "z4_walls_before_loading": rows[0]["z_4_walls"],
         "z4_at_reversals_first_last": [reversals[0]["z_4"], reversals[-1]["z_4"]] if reversals else None,
@@ -102,7 +111,7 @@ def main():
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         a.figures.mkdir(parents=True, exist_ok=True)
-        N = [r["cycles"] + 0.5 * (r["half_cycles"] - 2 * r["cycles"]) for r in rows]
+        N = [r["cycles"] for r in rows]  # continuous: half-cycles and the progress of the current one
         col = lambda k: [r[k] for r in rows]
         fig, ax = plt.subplots(2, 3, figsize=(13, 7))
         ax[0, 0].plot(col("p_kpa"), col("q_kpa"), lw=0.6)
@@ -125,7 +134,7 @@ def main():
         ax[1, 2].set(xlabel="q/(3p)", ylabel="(2/5)(a_c + a_n + a_t)")
         fig.suptitle(f"{a.run_dir.name}: {rows[-1]['cycles']:.1f} cycles, p = {rows[-1]['p_kpa']:.3g} kPa")
         fig.tight_layout()
-        fig.savefig(a.figures / f"{a.run_dir.name}.png", dpi=110)
+        fig.savefig(a.figures / f"dem-{a.run_dir.name}.png", dpi=110)
 
 
 if __name__ == "__main__":
