@@ -98,6 +98,13 @@ def main():
         "z4_min_last_cycle": min(r["z_4"] for r in last_cycle),
         "floaters4_max": max(r["floaters_4"] for r in rows),
         "semifluid_time_s": sum(h["semifluid_time_s"] for h in halves),
+        # Including the current, unfinished half-cycle (half_cycles.csv has finished ones):
+        # the time between rows whose mean stress is below p_th.
+        "semifluid_time_from_rows_s": sum(b["time_s"] - a_["time_s"] for a_, b in zip(rows, rows[1:])
+                                          if a_["p_kpa"] < a.p_th_kpa and b["p_kpa"] < a.p_th_kpa),
+        "z4_min": min(r["z_4"] for r in rows),
+        "floaters4_at_z4_min": min(rows, key=lambda r: r["z_4"])["floaters_4"],
+        "eps_q_min_max": [min(r["eps_q"] for r in rows), max(r["eps_q"] for r in rows)],
         "semifluid_eps_q": sum(h["semifluid_eps_q"] for h in halves),
         "a_c_at_reversals_min_max": [min(r["a_c"] for r in reversals), max(r["a_c"] for r in reversals)] if reversals else None,
         "anisotropy_relation_outside_sf": relation(outside),
