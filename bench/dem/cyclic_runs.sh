@@ -22,17 +22,7 @@ for entry in "${names[@]}"; do
   case_file=$here/examples/dem/$nn-thesis-mu$tag.toml
   dir=$out/cyclic-mu$tag
   parts_next "$dir" "$samples/in-progress/cyclic-mu$tag.ckpt.gz"
-  args=(--set "sample.file=\"$samples/mu$tag.txt.gz\"")
-  if [ -n "$last" ]; then
-    args=(--set 'sample.source="checkpoint"' --set "sample.file=\"$last/checkpoint.ckpt\"")
-    echo "mu$tag: resuming from $last/checkpoint.ckpt"
-  fi
-  echo "mu$tag: shearing into $run ($(date -u +%H:%M:%S) UTC)"
-  code=0
-  OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE nice -n "$nice_level" "$liquefy" dem "$case_file" "${args[@]}" --out "$run" > "$run.log" 2>&1 || code=$?
-  status=$(parts_status "$run")
-  if [ "$status" = "interrupted" ]; then echo "mu$tag: interrupted, resumable ($(date -u +%H:%M:%S) UTC)"; exit "$code"; fi
-  [ "$code" -eq 0 ] || { echo "mu$tag: failed (exit $code), see $run.log"; exit 1; }
+  parts_run "mu$tag" shearing "$case_file" --set "sample.file=\"$samples/mu$tag.txt.gz\""
   cp "$run/run.json" "$samples/cyclic-mu$tag.run.json"
   echo "mu$tag: finished ($(date -u +%H:%M:%S) UTC)"
 done

@@ -36,3 +36,25 @@ parts_next() {
 parts_status() {
   sed -n 's/.*"status": *"\([a-z]*\)".*/\1/p' "$1/run.json" 2>/dev/null | head -1
 }
+
+# parts_run LABEL VERB CASE_FILE [ARGS...]: runs the next piece ($run, after parts_next) of
+# CASE_FILE on one thread, from $last's checkpoint when there is one (else with ARGS), its log
+# in $run.log. Returns when the piece finished by its own stop rule; exits the script when it
+# was interrupted (resumable) or failed.
+parts_run() {
+  local label=$1 verb=$2 case_file=$3 code=0
+  shift 3
+  local args=("$@")
+  if [ -n "$last" ]; then
+    args=(--set 'sample.source="checkpoint"' --set "sample.file=\"$last/checkpoint.ckpt\"")
+    echo "$label: resuming from $last/checkpoint.ckpt"
+  fi
+  echo "$label: $verb into $run ($(date -u +%H:%M:%S) UTC)"
+  OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE nice -n "$nice_level" "$liquefy" dem "$case_file" \
+    "${args[@]}" --out "$run" > "$run.log" 2>&1 || code=$?
+  if [ "$(parts_status "$run")" = "interrupted" ]; then
+    echo "$label: interrupted, resumable ($(date -u +%H:%M:%S) UTC)"
+    exit "$code"
+  fi
+  [ "$code" -eq 0 ] || { echo "$label: failed (exit $code), see $run.log"; exit 1; }
+}

@@ -26,17 +26,7 @@ for entry in "${names[@]}"; do
   case_file=$here/examples/dem/$nn-prepare-mu$tag.toml
   dir=$out/prepare-mu$tag
   parts_next "$dir" "$samples/in-progress/mu$tag.ckpt.gz"
-  args=()
-  if [ -n "$last" ]; then
-    args=(--set 'sample.source="checkpoint"' --set "sample.file=\"$last/checkpoint.ckpt\"")
-    echo "mu$tag: resuming from $last/checkpoint.ckpt"
-  fi
-  echo "mu$tag: preparing into $run ($(date -u +%H:%M:%S) UTC)"
-  code=0
-  OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE nice -n "$nice_level" "$liquefy" dem "$case_file" "${args[@]}" --out "$run" > "$run.log" 2>&1 || code=$?
-  status=$(parts_status "$run")
-  if [ "$status" = "interrupted" ]; then echo "mu$tag: interrupted, resumable ($(date -u +%H:%M:%S) UTC)"; exit "$code"; fi
-  [ "$code" -eq 0 ] || { echo "mu$tag: failed (exit $code), see $run.log"; exit 1; }
+  parts_run "mu$tag" preparing "$case_file"
   cp "$run/prepared_sample.txt.gz" "$shipped"
   cp "$run/run.json" "$samples/mu$tag.run.json"
   rm -f "$samples/in-progress/mu$tag.ckpt.gz"
