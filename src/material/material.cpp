@@ -1,5 +1,7 @@
 #include "material/material.hpp"
 
+#include <utility>
+
 #include <fmt/format.h>
 
 #include "core/error.hpp"
@@ -17,6 +19,11 @@ const StateFor<Params>& state_of(const MaterialState& state) {
     throw Error(ErrorKind::internal, "material state does not belong to the zone's model");
   }
   return *typed;
+}
+/// The same, for the in-place paths that change the state.
+template <class Params>
+StateFor<Params>& state_of(MaterialState& state) {
+  return const_cast<StateFor<Params>&>(state_of<Params>(std::as_const(state)));
 }
 
 template <class Result>
@@ -51,10 +58,7 @@ UpdateInfo update_state(const MaterialModel& model, MaterialState& state,
   return std::visit(
       [&](const auto& params) -> UpdateInfo {
         using Params = std::decay_t<decltype(params)>;
-        auto* typed = std::get_if<StateFor<Params>>(&state);
-        if (typed == nullptr) {
-          throw Error(ErrorKind::internal, "material state does not belong to the zone's model");
-        }
+        StateFor<Params>* typed = &state_of<Params>(state);
         // A model with an in-place update (no result copied, no tangent formed) uses it.
         if constexpr (requires(StateFor<Params> & s) {
                         material::update_in_place(params, s, strain_increment, *used);
@@ -142,10 +146,7 @@ DriftOutcome drift_correct_if_outside(const MaterialModel& model, MaterialState&
   return std::visit(
       [&](const auto& params) -> DriftOutcome {
         using Params = std::decay_t<decltype(params)>;
-        auto* typed = std::get_if<StateFor<Params>>(&state);
-        if (typed == nullptr) {
-          throw Error(ErrorKind::internal, "material state does not belong to the zone's model");
-        }
+        StateFor<Params>* typed = &state_of<Params>(state);
         if constexpr (requires { material::drift_correct_if_outside(params, *typed, options); }) {
           return material::drift_correct_if_outside(params, *typed, options);
         } else {
